@@ -1,0 +1,10 @@
+# Warning and sanitizer flags for skelsym's own targets (not for dependencies).
+add_library(skelsym_warnings INTERFACE)
+target_compile_options(skelsym_warnings INTERFACE -Wall -Wextra)
+if(SKELSYM_WERROR)
+  target_compile_options(skelsym_warnings INTERFACE -Werror)
+endif()
+if(SKELSYM_SANITIZE)
+  target_compile_options(skelsym_warnings INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer)
+  target_link_options(skelsym_warnings INTERFACE -fsanitize=address,undefined)
+endif()

@@ -1,0 +1,2 @@
+# sources of skelsym/core
+target_sources(skelsym PRIVATE version.cpp)
