@@ -27,9 +27,14 @@ if(SKELSYM_BUILD_TESTS)
 endif()
 
 find_package(CGAL REQUIRED)
-include(CGAL_Eigen3_support)
 # After CGAL, its Find modules shadow others: CONFIG everywhere, no versions (PITFALLS.md).
 find_package(Eigen3 3.3 REQUIRED CONFIG)
+# CGAL_Eigen3_support reads EIGEN3_FOUND / EIGEN3_INCLUDE_DIR; Eigen's config sets the former.
+set(EIGEN3_INCLUDE_DIR "${EIGEN3_INCLUDE_DIRS}")
+include(CGAL_Eigen3_support)
+if(NOT TARGET CGAL::Eigen3_support)
+  message(FATAL_ERROR "CGAL::Eigen3_support not available (MCF skeletonization needs it)")
+endif()
 find_package(OpenMesh REQUIRED CONFIG)
 find_package(nanoflann REQUIRED CONFIG)
 

@@ -14,6 +14,7 @@ target_link_libraries(skelsym
   PRIVATE CGAL::CGAL CGAL::Eigen3_support OpenMeshCore OpenMeshTools nanoflann::nanoflann
           $<BUILD_INTERFACE:skelsym_warnings>)
 
+find_package(nlohmann_json REQUIRED CONFIG)
 add_subdirectory(core)
 add_subdirectory(io)
 add_subdirectory(mesh)

@@ -15,3 +15,9 @@ add_subdirectory(skeleton)
 add_subdirectory(tools)
 catch_discover_tests(skelsym_tests
   PROPERTIES ENVIRONMENT "SKELSYM_TEST_TMP_DIR=${CMAKE_CURRENT_BINARY_DIR}/tmp")
+
+# The installed package works for a downstream project (find_package(skelsym)).
+add_test(NAME install_consumer
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer_test.sh
+          ${PROJECT_BINARY_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/consumer
+          ${SKELSYM_SHARED_DATA_DIR}/meshes/cgal/cactus.off)

@@ -1,1 +1,4 @@
 # sources of skelsym/mesh
+target_sources(skelsym PRIVATE shape_diameter.cpp)
+target_sources(skelsym PRIVATE decimate.cpp)
+target_sources(skelsym PRIVATE mesh_check.cpp repair.cpp)

@@ -1,1 +1,2 @@
 # tests of skelsym/skeleton
+target_sources(skelsym_tests PRIVATE key_graph_test.cpp skeleton_paths_test.cpp prune_test.cpp tgf_test.cpp)

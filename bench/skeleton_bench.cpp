@@ -1,0 +1,260 @@
+// Benchmark of the skeleton stage: I/O, repair, skeletonization and SDF, side by side with
+// calling CGAL's skeletonizer and SDF directly on the full mesh, in the same run.
+//
+//   skelsym-bench-skeleton [--runs N] [--baseline-runs N] [--no-baseline] [--subdivided]
+//                          [mesh ...]
+//
+// Without mesh arguments it runs the shared meshes listed below. Prints a Markdown table
+// (medians over the runs) for docs/benchmarks.md, and per mesh whether the proxy skeleton has
+// the same key-node graph as the full-mesh one.
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Surface_mesh.h>
+#include <CGAL/extract_mean_curvature_flow_skeleton.h>
+#include <CGAL/mesh_segmentation.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <cstring>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "skelsym/core/normalization.h"
+#include "skelsym/core/stopwatch.h"
+#include "skelsym/io/mesh_io.h"
+#include "skelsym/mesh/mesh_check.h"
+#include "skelsym/mesh/repair.h"
+#include "skelsym/skeleton/extract_skeleton.h"
+#include "skelsym/skeleton/key_graph.h"
+#include "skelsym/skeleton/prune.h"
+
+namespace {
+
+using namespace skelsym;
+using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
+using CgalMesh = CGAL::Surface_mesh<Kernel::Point_3>;
+using CgalSkeleton = CGAL::Mean_curvature_flow_skeletonization<CgalMesh>::Skeleton;
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n == 0 ? 0.0 : (n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]));
+}
+
+// 1-to-4 midpoint subdivision: same surface, 4x the faces (to reach ~100k vertices).
+SurfaceMesh subdivide(const SurfaceMesh& m) {
+  SurfaceMesh out;
+  std::map<std::pair<int, int>, int> mid;
+  std::vector<Vec3> V;
+  for (int i = 0; i < m.num_vertices(); ++i) V.push_back(m.V.row(i).transpose());
+  auto midpoint = [&](int a, int b) {
+    const auto key = std::minmax(a, b);
+    auto it = mid.find(key);
+    if (it != mid.end()) return it->second;
+    V.push_back(0.5 * (V[static_cast<std::size_t>(a)] + V[static_cast<std::size_t>(b)]));
+    const int id = static_cast<int>(V.size()) - 1;
+    mid.emplace(key, id);
+    return id;
+  };
+  std::vector<std::array<int, 3>> F;
+  for (int f = 0; f < m.num_faces(); ++f) {
+    const int a = m.F(f, 0), b = m.F(f, 1), c = m.F(f, 2);
+    const int ab = midpoint(a, b), bc = midpoint(b, c), ca = midpoint(c, a);
+    F.push_back({a, ab, ca});
+    F.push_back({ab, b, bc});
+    F.push_back({ca, bc, c});
+    F.push_back({ab, bc, ca});
+  }
+  out.V.resize(static_cast<Eigen::Index>(V.size()), 3);
+  for (std::size_t i = 0; i < V.size(); ++i) out.V.row(static_cast<Eigen::Index>(i)) = V[i].transpose();
+  out.F.resize(static_cast<Eigen::Index>(F.size()), 3);
+  for (std::size_t f = 0; f < F.size(); ++f)
+    for (int k = 0; k < 3; ++k) out.F(static_cast<Eigen::Index>(f), k) = F[f][static_cast<std::size_t>(k)];
+  return out;
+}
+
+CgalMesh to_cgal(const SurfaceMesh& m) {
+  CgalMesh out;
+  for (int i = 0; i < m.num_vertices(); ++i) out.add_vertex(Kernel::Point_3(m.V(i, 0), m.V(i, 1), m.V(i, 2)));
+  for (int f = 0; f < m.num_faces(); ++f)
+    out.add_face(CgalMesh::Vertex_index(m.F(f, 0)), CgalMesh::Vertex_index(m.F(f, 1)),
+                 CgalMesh::Vertex_index(m.F(f, 2)));
+  return out;
+}
+
+// CGAL used as its documentation shows: extract_mean_curvature_flow_skeleton, then
+// sdf_values on every face. Returns the skeleton as a SkeletonGraph (pruned like ours, so the
+// key-node graphs are comparable) and the two stage times.
+struct Baseline {
+  SkeletonGraph skeleton;
+  double mcf_seconds = 0, sdf_seconds = 0;
+};
+
+Baseline run_cgal_directly(const SurfaceMesh& closed, const PruneOptions& prune) {
+  Baseline b;
+  CgalMesh cm = to_cgal(closed);
+  Stopwatch clock;
+  CgalSkeleton skel;
+  CGAL::extract_mean_curvature_flow_skeleton(cm, skel);
+  b.mcf_seconds = clock.seconds();
+  clock.restart();
+  auto sdf = cm.add_property_map<CgalMesh::Face_index, double>("f:sdf", 0.0).first;
+  CGAL::sdf_values(cm, sdf);
+  b.sdf_seconds = clock.seconds();
+
+  SkeletonGraph& g = b.skeleton;
+  const auto n = static_cast<int>(boost::num_vertices(skel));
+  g.positions.resize(n, 3);
+  g.samples.assign(static_cast<std::size_t>(n), {});
+  for (int i = 0; i < n; ++i) {
+    const auto& p = skel[static_cast<std::size_t>(i)].point;
+    g.positions.row(i) << p.x(), p.y(), p.z();
+    for (const auto v : skel[static_cast<std::size_t>(i)].vertices)
+      g.samples[static_cast<std::size_t>(i)].push_back(static_cast<int>(v.idx()));
+    std::sort(g.samples[static_cast<std::size_t>(i)].begin(), g.samples[static_cast<std::size_t>(i)].end());
+  }
+  for (const auto e : CGAL::make_range(boost::edges(skel))) {
+    int a = static_cast<int>(boost::source(e, skel)), c = static_cast<int>(boost::target(e, skel));
+    if (a == c) continue;
+    if (a > c) std::swap(a, c);
+    g.edges.push_back({a, c});
+  }
+  std::sort(g.edges.begin(), g.edges.end());
+  g.edges.erase(std::unique(g.edges.begin(), g.edges.end()), g.edges.end());
+  g.normalization = unit_cube_normalization(closed.V);
+  prune_short_branches(g, prune);
+  return b;
+}
+
+// Largest distance from an end node of `a` to its partner in `b` under the optimal
+// one-to-one assignment (exhaustive for few end nodes, greedy beyond), or -1 when the counts
+// differ.
+double end_node_mismatch(const SkeletonGraph& a, const SkeletonGraph& b) {
+  const auto ea = key_graph(a).end_nodes, eb = key_graph(b).end_nodes;
+  if (ea.size() != eb.size()) return -1.0;
+  const std::size_t n = ea.size();
+  auto d = [&](std::size_t i, std::size_t j) {
+    return (a.positions.row(ea[i]) - b.positions.row(eb[j])).norm();
+  };
+  std::vector<std::size_t> perm(n);
+  for (std::size_t i = 0; i < n; ++i) perm[i] = i;
+  double best = std::numeric_limits<double>::infinity();
+  if (n <= 8) {
+    do {
+      double worst = 0.0;
+      for (std::size_t i = 0; i < n; ++i) worst = std::max(worst, d(i, perm[i]));
+      best = std::min(best, worst);
+    } while (std::next_permutation(perm.begin(), perm.end()));
+  } else {
+    std::vector<char> used(n, 0);
+    best = 0.0;
+    for (std::size_t i = 0; i < n; ++i) {
+      std::size_t arg = 0;
+      double m = std::numeric_limits<double>::infinity();
+      for (std::size_t j = 0; j < n; ++j)
+        if (!used[j] && d(i, j) < m) m = d(i, j), arg = j;
+      used[arg] = 1;
+      best = std::max(best, m);
+    }
+  }
+  return best;
+}
+
+struct Case {
+  std::string name;
+  SurfaceMesh mesh;
+  double read_seconds = 0;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  int runs = 3, baseline_runs = 3;
+  bool baseline = true, subdivided = true;
+  std::vector<std::string> paths;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--runs" && i + 1 < argc) runs = std::max(1, std::atoi(argv[++i]));
+    else if (a == "--baseline-runs" && i + 1 < argc) baseline_runs = std::max(1, std::atoi(argv[++i]));
+    else if (a == "--no-baseline") baseline = false;
+    else if (a == "--no-subdivided") subdivided = false;
+    else if (a == "--help") {
+      std::puts("usage: skelsym-bench-skeleton [--runs N] [--baseline-runs N] [--no-baseline] [--no-subdivided] [mesh ...]");
+      return 0;
+    } else paths.push_back(a);
+  }
+  const std::string shared = SKELSYM_SHARED_DATA_DIR;
+  if (paths.empty())
+    for (const char* p : {"meshes/cgal/homer.off", "meshes/tosca_5k/david0.off", "meshes/cgal/camel.off",
+                          "meshes/cgal/man.off", "meshes/cgal/armadillo.off", "meshes/common3d/horse.ply",
+                          "meshes/tosca_full/michael1.off"})
+      paths.push_back(shared + "/" + p);
+
+  std::vector<Case> cases;
+  for (const auto& p : paths) {
+    Case c;
+    c.name = p.substr(p.find_last_of('/') + 1);
+    std::vector<double> t;
+    for (int r = 0; r < runs; ++r) {
+      Stopwatch clock;
+      c.mesh = read_mesh(p);
+      t.push_back(clock.seconds());
+    }
+    c.read_seconds = median(t);
+    cases.push_back(std::move(c));
+  }
+  if (subdivided) {
+    for (const char* p : {"meshes/cgal/armadillo.off", "meshes/cgal/man.off"}) {
+      Case c;
+      c.name = std::string(p).substr(std::string(p).find_last_of('/') + 1) + " ×4 (subdivided)";
+      c.mesh = subdivide(read_mesh(shared + "/" + p));
+      cases.push_back(std::move(c));
+    }
+  }
+
+  std::printf("| mesh | V | F | read | repair | decimate | skeleton | sdf | **ours total** | CGAL MCF | CGAL SDF (all faces) | **CGAL total** | speed-up | end nodes ours / CGAL | max end-node offset (%% diag) |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+  for (const Case& c : cases) {
+    SkeletonExtractionOptions opt;
+    std::vector<double> rep, dec, ske, sdf, tot;
+    SkeletonExtractionResult r;
+    for (int k = 0; k < runs; ++k) {
+      r = extract_skeleton(c.mesh, opt, c.name);
+      rep.push_back(r.seconds.repair);
+      dec.push_back(r.seconds.decimate);
+      ske.push_back(r.seconds.skeleton + r.seconds.prune);
+      sdf.push_back(r.seconds.sdf);
+      tot.push_back(r.seconds.total);
+    }
+    const int ours_ends = static_cast<int>(key_graph(r.skeleton).end_nodes.size());
+    std::string base_cols = "– | – | – | – | – | –";
+    if (baseline) {
+      SurfaceMesh closed = c.mesh;
+      RepairOptions ro;
+      repair_for_skeleton(closed, ro, c.name);
+      std::vector<double> bm, bs;
+      Baseline b;
+      for (int k = 0; k < baseline_runs; ++k) {
+        b = run_cgal_directly(closed, opt.prune);
+        bm.push_back(b.mcf_seconds);
+        bs.push_back(b.sdf_seconds);
+      }
+      const double total = median(bm) + median(bs);
+      const double off = end_node_mismatch(r.skeleton, b.skeleton);
+      const double diag = bounding_box_diagonal(c.mesh.V);
+      char offset[64];
+      if (off < 0) std::snprintf(offset, sizeof offset, "counts differ");
+      else std::snprintf(offset, sizeof offset, "%.2f", 100.0 * off / diag);
+      char buf[512];
+      std::snprintf(buf, sizeof buf, "%.2f | %.2f | **%.2f** | %.1f× | %d / %d | %s", median(bm), median(bs),
+                    total, total / median(tot), ours_ends,
+                    static_cast<int>(key_graph(b.skeleton).end_nodes.size()), offset);
+      base_cols = buf;
+    }
+    std::printf("| %s | %d | %d | %.3f | %.3f | %.3f | %.3f | %.3f | **%.2f** | %s |\n", c.name.c_str(),
+                c.mesh.num_vertices(), c.mesh.num_faces(), c.read_seconds, median(rep), median(dec),
+                median(ske), median(sdf), median(tot), base_cols.c_str());
+    std::fflush(stdout);
+  }
+  return 0;
+}

@@ -1,0 +1,32 @@
+#pragma once
+/// \file
+/// Shape diameter function (SDF) \cite shapira2008sdf on chosen faces only.
+///
+/// SIS §4.1 compares end nodes by the mean SDF of the surface they stand for. CGAL's
+/// `sdf_values` computes every face (≈ 0.24 ms per face at 25 rays: 13 s on a 26k-vertex
+/// mesh), while backbone detection needs a few hundred faces per end node; this entry point
+/// casts rays from the requested faces only, against the whole mesh.
+
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "skelsym/core/surface_mesh.h"
+
+namespace skelsym {
+
+/// Cone of rays cast inwards from a face centroid (CGAL's defaults, those of the SDF paper).
+struct SdfOptions {
+  double cone_angle_deg = 120.0;  ///< full opening angle of the ray cone (2π/3)
+  int rays = 25;                  ///< rays per face
+};
+
+/// Raw SDF (a length, in the mesh's units) at each face of `faces`: the robust mean of the
+/// inward ray lengths. NaN for a face where no ray found an acceptable hit.
+/// \param mesh triangle mesh; need not be closed, but rays that escape give no value
+/// \param faces face ids into mesh.F
+/// \throw InvalidInput if a face id is out of range.
+Eigen::VectorXd shape_diameter(const SurfaceMesh& mesh, const std::vector<int>& faces,
+                               const SdfOptions& options = {});
+
+}  // namespace skelsym

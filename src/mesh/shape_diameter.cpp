@@ -1,0 +1,65 @@
+// CGAL's per-facet SDF machinery (internal SDF_calculation: the same code `sdf_values` runs,
+// but over a face range of our choosing). Kept in its own TU: it pulls in the AABB tree.
+#include "skelsym/mesh/shape_diameter.h"
+
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Surface_mesh.h>
+#include <CGAL/Surface_mesh_segmentation/internal/SDF_calculation.h>
+
+#include <cmath>
+#include <limits>
+#include <string>
+
+#include "skelsym/core/exceptions.h"
+
+namespace skelsym {
+namespace {
+
+using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
+using Point = Kernel::Point_3;
+using Mesh = CGAL::Surface_mesh<Point>;
+using Vpm = Mesh::Property_map<Mesh::Vertex_index, Point>;
+using SdfCalc = CGAL::internal::SDF_calculation<Mesh, Vpm, Kernel>;
+
+}  // namespace
+
+Eigen::VectorXd shape_diameter(const SurfaceMesh& mesh, const std::vector<int>& faces,
+                               const SdfOptions& options) {
+  Eigen::VectorXd out(static_cast<Eigen::Index>(faces.size()));
+  if (faces.empty()) return out;
+  for (const int f : faces)
+    if (f < 0 || f >= mesh.num_faces())
+      throw InvalidInput("shape_diameter: face id " + std::to_string(f) + " out of range");
+
+  // A plain face-vertex structure is enough for ray casting, and unlike add_face() it
+  // accepts non-manifold input, which SDF does not mind.
+  Mesh cm;
+  for (int i = 0; i < mesh.num_vertices(); ++i) cm.add_vertex(Point(mesh.V(i, 0), mesh.V(i, 1), mesh.V(i, 2)));
+  std::vector<Mesh::Face_index> handle(static_cast<std::size_t>(mesh.num_faces()));
+  for (int f = 0; f < mesh.num_faces(); ++f)
+    handle[static_cast<std::size_t>(f)] =
+        cm.add_face(Mesh::Vertex_index(mesh.F(f, 0)), Mesh::Vertex_index(mesh.F(f, 1)),
+                    Mesh::Vertex_index(mesh.F(f, 2)));
+
+  std::vector<Mesh::Face_index> query;
+  std::vector<Eigen::Index> slot;
+  for (std::size_t k = 0; k < faces.size(); ++k) {
+    out(static_cast<Eigen::Index>(k)) = std::numeric_limits<double>::quiet_NaN();
+    const auto h = handle[static_cast<std::size_t>(faces[k])];
+    if (h != Mesh::null_face()) {
+      query.push_back(h);
+      slot.push_back(static_cast<Eigen::Index>(k));
+    }
+  }
+  auto values = cm.add_property_map<Mesh::Face_index, double>("f:sdf", -1.0).first;
+  const SdfCalc calc(cm, cm.points(), false, true);
+  calc.calculate_sdf_values(query.begin(), query.end(), options.cone_angle_deg * CGAL_PI / 180.0,
+                            static_cast<std::size_t>(std::max(1, options.rays)), values);
+  for (std::size_t k = 0; k < query.size(); ++k) {
+    const double v = values[query[k]];
+    if (v > 0.0 && std::isfinite(v)) out(slot[k]) = v;
+  }
+  return out;
+}
+
+}  // namespace skelsym
