@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <limits>
 
 #include "mesh_io_detail.h"
 #include "skelsym/io/atomic_file.h"
@@ -575,6 +576,15 @@ void write_mesh(const std::string& path, const SurfaceMesh& mesh, const MeshWrit
     throw IoError(path + ": writing MEDIT .mesh is not supported (read only); use .off or .ply");
   }
   validate_mesh(mesh, path);
+  if (format == MeshFormat::Stl && options.binary) {
+    // Binary STL stores floats: a coordinate beyond float range would become inf and the file
+    // unreadable.
+    const double limit = static_cast<double>(std::numeric_limits<float>::max());
+    if ((mesh.V.array().abs() > limit).any()) {
+      throw InvalidInput(path + ": coordinates beyond 32-bit float range cannot be stored in "
+                                "binary STL (write ASCII STL, PLY or OFF)");
+    }
+  }
   MeshWriteReport local;
   MeshWriteReport& r = report ? *report : local;
   r.warnings.clear();

@@ -40,7 +40,7 @@ class VertexMerger {
     const double c[3] = {x + 0.0, y + 0.0, z + 0.0};  // + 0.0 turns -0.0 into +0.0
     for (int k = 0; k < 3; ++k) std::memcpy(&key.bits[k], &c[k], 8);
     const auto [it, inserted] = map_.emplace(key, s.num_vertices());
-    if (inserted) s.V.insert(s.V.end(), {c[0], c[1], c[2]});
+    if (inserted) s.V.insert(s.V.end(), {x, y, z});  // the first occurrence's exact values
     return it->second;
   }
 
@@ -166,10 +166,20 @@ SurfaceMesh read_ascii_stl(const std::string& path, const std::string& data,
   return finish_mesh(std::move(s), path, options, report);
 }
 
-Vec3 face_normal(const SurfaceMesh& m, int f) {
-  const Vec3 a = m.V.row(m.F(f, 0)).transpose();
-  const Vec3 b = m.V.row(m.F(f, 1)).transpose();
-  const Vec3 c = m.V.row(m.F(f, 2)).transpose();
+// With `as_float`, from the float-rounded corners binary STL stores, so that writing a mesh
+// read from binary STL reproduces the file.
+Vec3 face_normal(const SurfaceMesh& m, int f, bool as_float) {
+  auto corner = [&](int k) {
+    // Component by component: with Eigen 3.4, `p = p.cast<float>().cast<double>()` on a
+    // Vector3d left two of three components unrounded (measured), an aliasing trap.
+    Vec3 p;
+    for (int d = 0; d < 3; ++d) {
+      const double x = m.V(m.F(f, k), d);
+      p[d] = as_float ? static_cast<double>(static_cast<float>(x)) : x;
+    }
+    return p;
+  };
+  const Vec3 a = corner(0), b = corner(1), c = corner(2);
   const Vec3 n = (b - a).cross(c - a);
   const double len = n.norm();
   return len > 0 ? Vec3(n / len) : Vec3::Zero();
@@ -229,7 +239,7 @@ std::string format_stl(const SurfaceMesh& m, const MeshWriteOptions& o,
     out += header;
     put_u32_le(out, static_cast<std::uint32_t>(nf));
     for (int f = 0; f < nf; ++f) {
-      const Vec3 n = face_normal(m, f);
+      const Vec3 n = face_normal(m, f, true);
       for (int k = 0; k < 3; ++k) put_f32_le(out, n[k]);
       for (int c = 0; c < 3; ++c) {
         for (int k = 0; k < 3; ++k) put_f32_le(out, m.V(m.F(f, c), k));
@@ -242,7 +252,7 @@ std::string format_stl(const SurfaceMesh& m, const MeshWriteOptions& o,
   out.reserve(static_cast<std::size_t>(nf) * 250);
   out += "solid skelsym\n";
   for (int f = 0; f < nf; ++f) {
-    const Vec3 n = face_normal(m, f);
+    const Vec3 n = face_normal(m, f, false);
     out += "  facet normal ";
     for (int k = 0; k < 3; ++k) {
       if (k) out += ' ';

@@ -87,6 +87,10 @@ DecimateResult decimate(const SurfaceMesh& mesh, const DecimateOptions& options)
   om.add_property(source);
   for (int i = 0; i < mesh.num_vertices(); ++i) om.property(source, vh[static_cast<std::size_t>(i)]) = i;
 
+  // ModNormalFlipping compares against the current face normals: they must be computed
+  // first, or it judges collapses by uninitialized memory (non-deterministic proxies).
+  om.update_face_normals();
+
   OpenMesh::Decimater::DecimaterT<OMesh> decimater(om);
   OpenMesh::Decimater::ModQuadricT<OMesh>::Handle quadric;
   OpenMesh::Decimater::ModNormalFlippingT<OMesh>::Handle no_flip;

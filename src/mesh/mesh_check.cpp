@@ -222,13 +222,17 @@ std::string MeshCheck::summary() const {
   if (closed)
     s << ", closed";
   else
-    s << ", " << plural(boundary_edges, "boundary edge") << " in " << plural(boundary_loops, "loop");
+    s << ", " << plural(boundary_edges, "boundary edge") << " in "
+      << plural(boundary_loops, "loop");
   if (genus >= 0) s << ", genus " << genus;
   if (non_manifold_edges) s << ", " << plural(non_manifold_edges, "non-manifold edge");
-  if (non_manifold_vertices) s << ", " << plural(non_manifold_vertices, "non-manifold vertex", "non-manifold vertices");
-  if (isolated_vertices) s << ", " << plural(isolated_vertices, "isolated vertex", "isolated vertices");
+  if (non_manifold_vertices)
+    s << ", " << plural(non_manifold_vertices, "non-manifold vertex", "non-manifold vertices");
+  if (isolated_vertices)
+    s << ", " << plural(isolated_vertices, "isolated vertex", "isolated vertices");
   if (degenerate_faces) s << ", " << plural(degenerate_faces, "degenerate face");
-  if (inconsistent_edges) s << ", " << plural(inconsistent_edges, "inconsistently oriented edge");
+  if (inconsistent_edges)
+    s << ", " << plural(inconsistent_edges, "inconsistently oriented edge");
   return s.str();
 }
 

@@ -27,7 +27,6 @@
 #include <CGAL/boost/graph/helpers.h>
 
 #include "skelsym/core/exceptions.h"
-#include "skelsym/core/normalization.h"
 #include "skelsym/core/stopwatch.h"
 #include "skelsym/mesh/mesh_check.h"
 
@@ -103,7 +102,8 @@ double hole_diameter(const Mesh& sm, HalfedgeIndex h) {
   }
   double best = 0.0;
   for (std::size_t i = 0; i < p.size(); ++i)
-    for (std::size_t j = i + 1; j < p.size(); ++j) best = std::max(best, (p[i] - p[j]).squaredNorm());
+    for (std::size_t j = i + 1; j < p.size(); ++j)
+      best = std::max(best, (p[i] - p[j]).squaredNorm());
   return std::sqrt(best);
 }
 
@@ -362,7 +362,8 @@ RepairReport repair_for_skeleton(SurfaceMesh& mesh, const RepairOptions& options
   }
   sm.collect_garbage();
 
-  // 7. Back to plain matrices, then refuse anything MCF would get silently wrong.
+  // 6. Back to plain matrices, flip an inward result, then refuse anything MCF would get
+  //    silently wrong.
   SurfaceMesh out;
   out.V.resize(static_cast<Eigen::Index>(sm.number_of_vertices()), 3);
   out.F.resize(static_cast<Eigen::Index>(sm.number_of_faces()), 3);
@@ -388,14 +389,15 @@ RepairReport repair_for_skeleton(SurfaceMesh& mesh, const RepairOptions& options
     std::ostringstream msg;
     msg << name << ": ";
     if (after.boundary_loops > 0)
-      msg << "still open after repair: " << count_of(after.boundary_loops, "boundary loop", "boundary loops")
-          << " left" << (options.fill_holes ? "" : " (hole filling is off)");
+      msg << "still open after repair: "
+          << count_of(after.boundary_loops, "boundary loop", "boundary loops") << " left"
+          << (options.fill_holes ? "" : " (hole filling is off)");
     else
       msg << "still not fit for skeleton extraction after repair: " << after.summary();
     throw InvalidInput(msg.str());
   }
 
-  // 8. Vertex maps.
+  // 7. Vertex maps.
   const int out_nv = out.num_vertices();
   report.to_input_vertex.assign(out_nv, -1);
   std::vector<int> first_output(nv, -1);  // per representative
@@ -410,7 +412,7 @@ RepairReport repair_for_skeleton(SurfaceMesh& mesh, const RepairOptions& options
   report.output_vertices = out_nv;
   report.output_faces = out.num_faces();
 
-  // 9. Summary lines, in the order the steps ran.
+  // 8. Summary lines, in the order the steps ran.
   auto& a = report.actions;
   if (report.merged_duplicate_vertices)
     a.push_back("merged " + count_of(report.merged_duplicate_vertices, "duplicate vertex",

@@ -102,10 +102,15 @@ TEST_CASE("garbage is IoError in every format", "[io]") {
 
 TEST_CASE("truncated files and count mismatches are IoError", "[io]") {
   const std::string dir = scratch_dir("io_err_truncated");
-  expect_error<IoError>(write_file(dir, "v.off", "OFF\n4 1 0\n0 0 0\n1 0 0\n0 1 0\n"),
-                        "premature end of file");
-  expect_error<IoError>(write_file(dir, "f.off", "OFF\n3 2 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n"),
+  // Long numbers, so the data passes the size plausibility check and the parser itself
+  // meets the end of the file.
+  const std::string v3 = "0.000000 0.000000 0.000000\n1.000000 0.000000 0.000000\n"
+                         "0.000000 1.000000 0.000000\n";
+  expect_error<IoError>(write_file(dir, "v.off", "OFF\n4 1 0\n" + v3), "3 of 4 vertices");
+  expect_error<IoError>(write_file(dir, "f.off", "OFF\n3 2 0\n" + v3 + "3 0 1 2\n"),
                         "1 of 2 faces");
+  expect_error<IoError>(write_file(dir, "short.off", "OFF\n4 1 0\n0 0 0\n1 0 0\n0 1 0\n"),
+                        "truncated");
   expect_error<IoError>(write_file(dir, "cut.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1"),
                         "end of file");
   const std::string horse = file_bytes(shared_data("meshes/common3d/horse.ply"));
@@ -119,7 +124,7 @@ TEST_CASE("truncated files and count mismatches are IoError", "[io]") {
   stl[80] = 1;
   expect_error<IoError>(write_file(dir, "cut.stl", stl.substr(0, stl.size() - 1)), "binary STL");
   expect_error<IoError>(write_file(dir, "cut.mesh", "MeshVersionFormatted 1\nDimension 3\n"
-                                                    "Vertices\n3\n0 0 0 0\n1 0 0 0\n"),
+                                                    "Vertices\n3\n0.000000 0.000000 0.000000 0\n1.000000 0.000000 0.000000 0\n"),
                         "end of file");
   expect_error<IoError>(write_file(dir, "cut.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2\n"),
                         "face with 2 vertices");
@@ -140,17 +145,18 @@ TEST_CASE("a lying header is rejected at once, without a huge allocation", "[io]
                                    "0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n"));
   // A face list length beyond the file.
   std::string b = "ply\nformat binary_little_endian 1.0\nelement vertex 0\nproperty float x\n"
+                  "property float y\nproperty float z\n"
                   "element face 1\nproperty list int int vertex_indices\nend_header\n";
   const std::int32_t n = 2000000000;
   b.append(reinterpret_cast<const char*>(&n), 4);
   expect_error<IoError>(write_file(dir, "list.ply", b), "premature end of file");
-  expect_error<IoError>(write_file(dir, "huge.off", "OFF\n1000000000 1 0\n0 0 0\n"), "claims");
+  expect_error<IoError>(write_file(dir, "huge.off", "OFF\n100000000 1 0\n0 0 0\n"), "claims");
   expect_error<IoError>(write_file(dir, "huge2.off", "OFF\n9999999999999 1 0\n0 0 0\n"));
   expect_error<IoError>(write_file(dir, "poly.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n"
                                                     "2000000000 0 1 2\n"),
                         "more than the file holds");
   expect_error<IoError>(write_file(dir, "huge.mesh", "MeshVersionFormatted 1\nDimension 3\n"
-                                                     "Vertices\n2000000000\n0 0 0 0\n"),
+                                                     "Vertices\n200000000\n0 0 0 0\n"),
                         "more than the file holds");
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -186,7 +186,9 @@ TEST_CASE("all attributes survive the formats that can hold them", "[io]") {
 
 TEST_CASE("writing is deterministic and honours precision", "[io]") {
   const std::string dir = scratch_dir("io_rt_determinism");
-  const SurfaceMesh a = attributed_mesh();
+  SurfaceMesh a = attributed_mesh();
+  CHECK_THROWS_AS(write_mesh(dir + "/float.stl", a, binary(true)), skelsym::InvalidInput);
+  a.V(2, 1) = 1e30;  // 1e300 does not fit binary STL's floats
   for (const char* ext : {"obj", "off", "ply", "stl"}) {
     for (bool bin : {false, true}) {
       INFO(ext << " binary " << bin);

@@ -74,7 +74,8 @@ TEST_CASE("check_mesh on real meshes matches SOURCES.md", "[mesh][slow]") {
 }
 
 TEST_CASE("repair closes the open real meshes", "[mesh][slow]") {
-  for (const char* file : {"libigl/camel_b.obj", "hsis_rigged/cylinder.obj", "tosca_full/cat0.off"}) {
+  for (const char* file :
+       {"libigl/camel_b.obj", "hsis_rigged/cylinder.obj", "tosca_full/cat0.off"}) {
     INFO(file);
     const SurfaceMesh input = load(file);
     SurfaceMesh m = input;

@@ -168,11 +168,15 @@ TEST_CASE("repair: each defect alone", "[mesh]") {
     CHECK(r.merged_duplicate_vertices > 0);
     CHECK(m.num_vertices() == 162);
     CHECK(r.filled_holes == 0);
-    // Both copies of a seam vertex find the one output vertex; the output names the smaller.
+    // Both copies of a vertex find the one output vertex, which names the smaller used one
+    // (off the seam the original lost all its faces to the copy).
+    std::vector<char> used(input.V.rows(), 0);
+    for (int f = 0; f < input.num_faces(); ++f)
+      for (int c = 0; c < 3; ++c) used[input.F(f, c)] = 1;
     for (int v = 0; v < 162; ++v) {
       if (copy[v] < 0) continue;
       CHECK(r.from_input_vertex[v] == r.from_input_vertex[copy[v]]);
-      CHECK(r.to_input_vertex[r.from_input_vertex[v]] == v);
+      CHECK(r.to_input_vertex[r.from_input_vertex[v]] == (used[v] ? v : copy[v]));
     }
     check_repaired(input, m, r);
   }

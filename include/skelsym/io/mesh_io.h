@@ -80,7 +80,8 @@ struct MeshWriteReport {
 /// \param mesh     the mesh; must pass validate_mesh()
 /// \param options  see MeshWriteOptions
 /// \param report   if not null, receives warnings about attributes the format cannot hold
-/// \throw InvalidInput the mesh fails validate_mesh()
+/// \throw InvalidInput the mesh fails validate_mesh(), or (binary STL) a coordinate exceeds
+///        32-bit float range
 /// \throw IoError unknown or read-only format, or the file cannot be written
 void write_mesh(const std::string& path, const SurfaceMesh& mesh,
                 const MeshWriteOptions& options = {}, MeshWriteReport* report = nullptr);

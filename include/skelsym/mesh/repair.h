@@ -40,8 +40,8 @@ struct RepairReport {
   int input_vertices = 0, input_faces = 0;
   int output_vertices = 0, output_faces = 0;
   int components_before = 0;           ///< connected components of the input (check_mesh)
-  int merged_duplicate_vertices = 0;   ///< used input vertices merged into another at the same position
-  int removed_isolated_vertices = 0;   ///< input vertices no face used (also those at a used position)
+  int merged_duplicate_vertices = 0;   ///< used input vertices merged into another one there
+  int removed_isolated_vertices = 0;   ///< input vertices no face used (even at a used position)
   int removed_degenerate_faces = 0;    ///< repeated vertex (after merging) or zero area
   int removed_duplicate_faces = 0;     ///< faces on the same vertices as an earlier face
   int split_non_manifold_vertices = 0; ///< vertices duplicated so that every vertex has one fan
@@ -55,11 +55,12 @@ struct RepairReport {
   bool remeshed = false;
 
   /// Per output vertex: the input vertex at its position (the smallest index a face uses if
-  /// the input had several there), or -1 if it was created by hole filling or moved by remeshing. Kept
-  /// vertices have exactly the input position.
+  /// the input had several there), or -1 if it was created by hole filling or moved by
+  /// remeshing. Kept vertices have exactly the input position.
   std::vector<int> to_input_vertex;
-  /// Per input vertex: the output vertex carrying it (merged duplicates share one), or -1 if it
-  /// was removed (isolated, in a dropped component, collapsed as degenerate, or remeshed).
+  /// Per input vertex: the output vertex at its position (every input vertex there, merged or
+  /// unused, maps to it), or -1 if no output vertex is there (isolated and alone, in a dropped
+  /// component, collapsed as degenerate, or moved by remeshing).
   std::vector<int> from_input_vertex;
   /// One line per repair done, for a tool's summary ("filled 3 holes (41 vertices added)").
   std::vector<std::string> actions;

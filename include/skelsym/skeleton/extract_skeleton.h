@@ -37,7 +37,7 @@ struct SkeletonExtractionOptions {
   double sdf_tip_fraction = 0.25;
   /// Faces sampled per end-node region at most (evenly spaced; the mean is stable well
   /// below this and the cost is linear in it).
-  int sdf_max_faces = 300;
+  int sdf_max_faces = 100;
 
   ProgressCallback progress;  ///< stages: "check", "repair", "decimate", "skeleton", "prune", "sdf"
 };
