@@ -34,13 +34,19 @@ void require_partition(const SkeletonGraph& g, int num_vertices) {
   CHECK(wrong == 0);
 }
 
-// The vertex maximizing `score`: a tip label written as a rule on the model's own geometry
-// (e.g. "the highest vertex is the top of the head"), independent of the skeletonizer.
+// A tip label written as a rule on the model's own geometry, independent of the skeletonizer
+// ("the highest part is the top of the head"): the centroid of the vertices whose `score`
+// is within 3% of the bounding-box diagonal of the best one. A centroid rather than the single
+// extreme vertex, so that a long flat part (a shoe's sole) is labelled at its middle.
 Vec3 extreme_vertex(const SurfaceMesh& m, const std::function<double(const Vec3&)>& score) {
-  int best = 0;
-  for (int i = 1; i < m.num_vertices(); ++i)
-    if (score(m.V.row(i).transpose()) > score(m.V.row(best).transpose())) best = i;
-  return m.V.row(best).transpose();
+  double best = -1e300;
+  for (int i = 0; i < m.num_vertices(); ++i) best = std::max(best, score(m.V.row(i).transpose()));
+  const double band = 0.03 * bounding_box_diagonal(m.V);
+  Vec3 sum = Vec3::Zero();
+  int n = 0;
+  for (int i = 0; i < m.num_vertices(); ++i)
+    if (score(m.V.row(i).transpose()) >= best - band) sum += m.V.row(i).transpose(), ++n;
+  return sum / n;
 }
 
 // Each labelled tip has its own end node within `tolerance` × bounding-box diagonal.
@@ -162,7 +168,11 @@ TEST_CASE("several components fail unless the largest is asked for", "[skeleton]
   CHECK(r.unmapped_vertices.size() >= 180);  // the 180- and 6-vertex parts (SOURCES.md)
 }
 
-TEST_CASE("the decimated proxy keeps the key-node graph", "[skeleton][extract][slow]") {
+TEST_CASE("a decimated proxy keeps the major limbs and a full correspondence", "[skeleton][extract][slow]") {
+  // What a proxy does and does not keep (measured in docs/benchmarks.md): its vertices map to
+  // the input exactly once each, and each of its end nodes is one of the full-mesh skeleton's
+  // limbs; minor branches (armadillo's fingers) may be lost, which is why the proxy is off
+  // below 250k faces.
   const SurfaceMesh mesh = read_mesh(shared_data("meshes/cgal/armadillo.off"));
   SkeletonExtractionOptions full;
   full.proxy_above_faces = 0;
@@ -173,10 +183,18 @@ TEST_CASE("the decimated proxy keeps the key-node graph", "[skeleton][extract][s
   const SkeletonExtractionResult b = extract_skeleton(mesh, proxy);
   REQUIRE(!a.used_proxy);
   REQUIRE(b.used_proxy);
+  CHECK(b.contracted_faces <= proxy.proxy.target_faces);
   require_partition(b.skeleton, mesh.num_vertices());
-  std::vector<Vec3> tips;
-  for (const int e : key_graph(a.skeleton).end_nodes) tips.push_back(a.skeleton.positions.row(e).transpose());
-  require_end_nodes_at(b.skeleton, tips, 0.02, bounding_box_diagonal(mesh.V));
+  CHECK(is_connected(b.skeleton));
+  const double diagonal = bounding_box_diagonal(mesh.V);
+  const auto full_ends = key_graph(a.skeleton).end_nodes;
+  const auto proxy_ends = key_graph(b.skeleton).end_nodes;
+  CHECK(proxy_ends.size() >= 7);  // hands, feet, ears, tail (snout and fingers may go)
+  for (const int e : proxy_ends) {
+    double best = 1e300;
+    for (const int f : full_ends) best = std::min(best, (b.skeleton.positions.row(e) - a.skeleton.positions.row(f)).norm());
+    CHECK(best < 0.08 * diagonal);
+  }
 }
 
 TEST_CASE("the skeleton does not depend on the heap's history", "[skeleton][extract]") {

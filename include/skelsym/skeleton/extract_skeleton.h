@@ -26,8 +26,10 @@ struct SkeletonExtractionOptions {
   PruneOptions prune;    ///< spur removal (SIS §6: remove minor branches)
 
   /// Skeletonize a decimated proxy when the repaired mesh has more faces than this
-  /// (0 = never). Measured to keep the key-node graph: docs/benchmarks.md.
-  int proxy_above_faces = 40000;
+  /// (0 = never). Off below 250k faces: measured (docs/benchmarks.md), a 20k-face proxy moves
+  /// end nodes by 2–7% of the diagonal and can lose minor branches (fingers), so it is only
+  /// worth it where full-mesh contraction takes minutes.
+  int proxy_above_faces = 250000;
   DecimateOptions proxy;  ///< proxy size
 
   bool compute_sdf = true;  ///< SDF per end node (needed by backbone detection, SIS §4.1 d_s)

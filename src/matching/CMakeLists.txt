@@ -1,0 +1,1 @@
+# sources of skelsym/matching
