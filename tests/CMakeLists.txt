@@ -13,6 +13,7 @@ add_subdirectory(io)
 add_subdirectory(mesh)
 add_subdirectory(skeleton)
 add_subdirectory(matching)
+add_subdirectory(backbone)
 add_subdirectory(tools)
 catch_discover_tests(skelsym_tests
   PROPERTIES ENVIRONMENT "SKELSYM_TEST_TMP_DIR=${CMAKE_CURRENT_BINARY_DIR}/tmp")

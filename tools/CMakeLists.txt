@@ -16,3 +16,4 @@ endfunction()
 
 include(GNUInstallDirs)
 skelsym_add_tool(skelsym-skeleton)
+skelsym_add_tool(skelsym-backbone)

@@ -1,1 +1,2 @@
 # tests of skelsym/matching
+target_sources(skelsym_tests PRIVATE matching_test.cpp)

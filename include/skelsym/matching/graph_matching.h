@@ -4,8 +4,9 @@
 ///
 /// SIS §4.1 matches the end nodes of a skeleton to themselves: J(M) = Σ K_p + Σ K_e over an
 /// n²×n² affinity matrix. The problem is built by backbone detection; this module only solves
-/// it, with interchangeable solvers (factorized graph matching as in the paper, spectral
-/// matching + IPFP, exact search for small n).
+/// it, with interchangeable solvers (factorized graph matching as in the paper
+/// \cite zhou2012fgm, spectral matching \cite leordeanu2005spectral + IPFP
+/// \cite leordeanu2009ipfp, exact branch and bound for small n). docs/matching.md compares them.
 
 #include <memory>
 #include <string>
@@ -30,12 +31,16 @@ struct MatchingProblem {
 struct MatchingResult {
   std::vector<int> assignment;  ///< #n: node i maps to assignment[i]; a permutation of 0..n-1
   double objective = 0.0;       ///< J = xᵀ W x of `assignment`
-  int iterations = 0;
-  bool converged = true;
+  int iterations = 0;            ///< IPFP / Frank-Wolfe iterations; exact: 0
+  bool converged = true;        ///< exact: the search finished (else: best found, see `optimal`)
   std::string solver;           ///< "fgm", "spectral-ipfp", "exact"
+  bool optimal = false;         ///< proven optimal (exact search that finished)
+  long long search_nodes = 0;   ///< exact: branch-and-bound nodes visited
+  double seconds = 0.0;         ///< wall-clock time of solve()
 };
 
-/// J(x) for a permutation `assignment`.
+/// J(x) = xᵀWx for a permutation `assignment` (#n). \throw InvalidInput if W is not n² by n²
+/// or `assignment` is not a permutation of 0..n-1.
 double matching_objective(const MatchingProblem& problem, const std::vector<int>& assignment);
 
 /// Solver interface: stateless apart from its options, so one instance may serve many problems.
@@ -49,7 +54,8 @@ class GraphMatcher {
   [[nodiscard]] virtual std::string name() const = 0;
 };
 
-/// Which solver; `Auto` is exact for small problems and the measured-best heuristic otherwise.
+/// Which solver; `Auto` is exact for n ≤ exact_max_nodes and FGM (the measured-best heuristic,
+/// docs/matching.md) otherwise.
 enum class MatcherKind { Auto, Fgm, SpectralIpfp, Exact };
 
 /// Options common to the solvers (each uses what applies to it).
@@ -57,7 +63,13 @@ struct MatcherOptions {
   int max_iterations = 100;        ///< outer iterations of the iterative solvers
   double tolerance = 1e-9;         ///< relative objective change that counts as converged
   int exact_max_nodes = 12;        ///< Auto: exact search up to this n
-  bool involutions_only = false;   ///< restrict to assignments with a(a(i)) = i (reflections)
+  bool involutions_only = false;   ///< exact: restrict to a(a(i)) = i (reflections: pairs and
+                                   ///< fixed points). The heuristics do not enforce it.
+  long long exact_max_search_nodes = 2000000;  ///< exact: node budget; beyond it the search stops
+                                   ///< and returns the best found (converged = optimal = false)
+  int spectral_iterations = 60;    ///< power iterations for the principal eigenvector
+  int fgm_alpha_steps = 11;        ///< FGM: α values 0, 1/(s−1), ..., 1 on the path
+  int fgm_fw_iterations = 30;      ///< FGM: Frank-Wolfe iterations per α at most
 };
 
 /// Makes a solver. \throw InvalidInput for an unknown kind.

@@ -1,0 +1,72 @@
+#pragma once
+/// \file
+/// Node and edge affinities of the reflective end-node self-matching about a candidate
+/// backbone P (SIS §4.1, with the readings of NOTES.md).
+///
+/// Everything is measured in unit-cube units: the skeleton's `normalization` maps its
+/// positions (input coordinates) into the unit cube the σ defaults assume.
+
+#include <array>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "skelsym/matching/graph_matching.h"
+#include "skelsym/skeleton/skeleton_graph.h"
+#include "skelsym/skeleton/skeleton_paths.h"
+
+namespace skelsym {
+
+/// Parameters of K_p and K_e. Defaults are the paper's (§6), except where a field says so.
+struct AffinityOptions {
+  double sigma_b = 0.04;   ///< σ_b, joining-position tolerance along P, unit-cube units
+  double sigma_l = 0.3;    ///< σ_l, tolerance of the relative branch-length difference d_l
+  double sigma_s = 0.0;    ///< σ_s, SDF tolerance, unit-cube units; 0 means γ (mean |Δsdf| over end-node pairs)
+  double sigma_d = 0.2;    ///< σ_d, tolerance of the path-length difference D_d of K_e
+  double cutoff = 2.0;     ///< a difference beyond cutoff·σ makes two end nodes unmatchable (SIS: 2)
+  double self_affinity = 0.2;  ///< K_p(i, i) of an end node off P (A.2)
+  int knn = 6;             ///< k of the end-node kNN graph by skeleton geodesic distance (NOTES: min(n−1, 6))
+  /// Deviation from A.1.a (0 = the paper): two end nodes of one hanging sub-tree may still match
+  /// when their paths to P part within this distance of P (unit-cube units) — hind legs that
+  /// reach the spine through a short pelvis stem. Measured effect: docs/backbone.md.
+  double max_stem = 0.0;
+};
+
+/// What does not depend on the candidate path: end nodes, their geodesic distances, SDF, the
+/// kNN graph. Built once per skeleton.
+struct EndNodeContext {
+  const SkeletonGraph* skeleton = nullptr;  ///< the skeleton (must outlive the context)
+  std::vector<int> end_nodes;               ///< #n skeleton node ids, ascending
+  std::vector<int> index_of_node;           ///< #N index into end_nodes, or -1
+  Eigen::MatrixXd geodesic;                 ///< #n by #n skeleton distances, unit-cube units
+  std::vector<std::array<int, 2>> knn_edges;  ///< kNN graph edges {i, j}, i < j, end-node indices
+  Eigen::VectorXd sdf;                      ///< #n mean SDF per end node, unit-cube units (NaN unknown)
+  double gamma = 0.0;                       ///< γ: mean |sdf_i − sdf_j| over end-node pairs
+  double scale = 1.0;                       ///< input → unit-cube length factor
+  [[nodiscard]] int n() const { return static_cast<int>(end_nodes.size()); }
+};
+
+/// \throw InvalidInput if the skeleton has fewer than 2 end nodes or is disconnected.
+EndNodeContext make_end_node_context(const SkeletonGraph& skeleton, const AffinityOptions& options = {});
+
+/// K_p about one candidate path.
+struct NodeAffinity {
+  Eigen::MatrixXd K;           ///< #n by #n node affinity K_p(i, i'), symmetric
+  std::vector<char> on_path;   ///< #n end node lies on P (it then matches only itself, with 1)
+  HangingSubtrees split;       ///< the skeleton split at P (joining positions, l_iP, sub-trees)
+};
+
+/// K_p(i, i') for all end-node pairs about `path` (skeleton node ids, consecutive ones adjacent):
+/// similarity c(i,i') of joining positions (d_b), branch lengths (d_l) and SDF (d_s) with the 2σ
+/// cut-offs; 0 for two end nodes of one hanging sub-tree (A.1.a) and, for 2D skeletons, on the
+/// same side of P (A.1.b); 1 for end nodes on P with themselves, `self_affinity` for the others.
+NodeAffinity node_affinity(const EndNodeContext& ctx, const std::vector<int>& path,
+                           const AffinityOptions& options = {});
+
+/// The quadratic assignment for `K` (from node_affinity): K_p on W's diagonal, and between kNN
+/// edges (i,j) → (i',j') the edge affinity K_e = c_d / N_E when both node affinities are non-zero
+/// and D_d < cutoff·σ_d.
+MatchingProblem matching_problem(const EndNodeContext& ctx, const Eigen::MatrixXd& K,
+                                 const AffinityOptions& options = {});
+
+}  // namespace skelsym

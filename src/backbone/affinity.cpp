@@ -1,0 +1,177 @@
+#include "skelsym/backbone/affinity.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numeric>
+
+#include "skelsym/core/exceptions.h"
+#include "skelsym/skeleton/key_graph.h"
+
+namespace skelsym {
+namespace {
+
+double gauss(double r, double h) { return std::exp(-2.0 * r * r / (h * h)); }
+
+double relative_difference(double a, double b) {
+  const double s = a + b;
+  return s > 0.0 ? std::abs(a - b) / s : 0.0;
+}
+
+// 2D only (A.1.b): which side of P the branch from P towards end node `e` leaves on, by the
+// sign of the 2D cross product of P's local tangent and the branch's first segment.
+int side_of_path(const SkeletonGraph& g, const HangingSubtrees& split,
+                 const std::vector<std::vector<int>>& adj, int e) {
+  const int p = split.joining_node[static_cast<std::size_t>(e)];
+  const int k = split.path_position[static_cast<std::size_t>(p)];
+  const auto& path = split.path;
+  const int prev = path[static_cast<std::size_t>(std::max(0, k - 1))];
+  const int next = path[static_cast<std::size_t>(std::min<int>(static_cast<int>(path.size()) - 1, k + 1))];
+  const Eigen::Vector2d t = (g.positions.row(next) - g.positions.row(prev)).head<2>().transpose();
+  const int sub = split.subtree[static_cast<std::size_t>(e)];
+  for (const int q : adj[static_cast<std::size_t>(p)]) {
+    if (split.subtree[static_cast<std::size_t>(q)] != sub) continue;
+    const Eigen::Vector2d v = (g.positions.row(q) - g.positions.row(p)).head<2>().transpose();
+    const double c = t.x() * v.y() - t.y() * v.x();
+    return c > 0.0 ? 1 : (c < 0.0 ? -1 : 0);
+  }
+  return 0;
+}
+
+}  // namespace
+
+EndNodeContext make_end_node_context(const SkeletonGraph& skeleton, const AffinityOptions& options) {
+  check_skeleton_graph(skeleton, "skeleton");
+  if (!is_connected(skeleton)) throw InvalidInput("backbone detection needs a connected skeleton");
+  EndNodeContext ctx;
+  ctx.skeleton = &skeleton;
+  ctx.end_nodes = key_graph(skeleton).end_nodes;
+  const int n = ctx.n();
+  if (n < 2)
+    throw InvalidInput("backbone detection needs at least 2 end nodes; the skeleton has " +
+                       std::to_string(n));
+  ctx.scale = skeleton.normalization.scale;
+  ctx.index_of_node.assign(static_cast<std::size_t>(skeleton.num_nodes()), -1);
+  for (int i = 0; i < n; ++i) ctx.index_of_node[static_cast<std::size_t>(ctx.end_nodes[static_cast<std::size_t>(i)])] = i;
+  ctx.geodesic = key_node_distances(skeleton, ctx.end_nodes) * ctx.scale;
+
+  // kNN graph: i ~ j when j is among i's k nearest by geodesic distance, or i among j's.
+  const int k = std::min(n - 1, std::max(1, options.knn));
+  std::vector<std::vector<char>> adj(static_cast<std::size_t>(n), std::vector<char>(static_cast<std::size_t>(n), 0));
+  for (int i = 0; i < n; ++i) {
+    std::vector<int> order(static_cast<std::size_t>(n));
+    std::iota(order.begin(), order.end(), 0);
+    order.erase(order.begin() + i);
+    std::stable_sort(order.begin(), order.end(),
+                     [&](int a, int b) { return ctx.geodesic(i, a) < ctx.geodesic(i, b); });
+    for (int r = 0; r < k; ++r) {
+      const int j = order[static_cast<std::size_t>(r)];
+      adj[static_cast<std::size_t>(i)][static_cast<std::size_t>(j)] = adj[static_cast<std::size_t>(j)][static_cast<std::size_t>(i)] = 1;
+    }
+  }
+  for (int i = 0; i < n; ++i)
+    for (int j = i + 1; j < n; ++j)
+      if (adj[static_cast<std::size_t>(i)][static_cast<std::size_t>(j)]) ctx.knn_edges.push_back({i, j});
+
+  ctx.sdf = Eigen::VectorXd::Constant(n, std::numeric_limits<double>::quiet_NaN());
+  if (skeleton.sdf.size() == skeleton.num_nodes())
+    for (int i = 0; i < n; ++i) ctx.sdf(i) = skeleton.sdf(ctx.end_nodes[static_cast<std::size_t>(i)]) * ctx.scale;
+  double sum = 0.0;
+  int count = 0;
+  for (int i = 0; i < n; ++i)
+    for (int j = i + 1; j < n; ++j)
+      if (std::isfinite(ctx.sdf(i)) && std::isfinite(ctx.sdf(j))) sum += std::abs(ctx.sdf(i) - ctx.sdf(j)), ++count;
+  ctx.gamma = count > 0 ? sum / count : 0.0;
+  return ctx;
+}
+
+NodeAffinity node_affinity(const EndNodeContext& ctx, const std::vector<int>& path,
+                           const AffinityOptions& options) {
+  const SkeletonGraph& g = *ctx.skeleton;
+  const int n = ctx.n();
+  NodeAffinity out;
+  out.split = hanging_subtrees(g, path);
+  out.K = Eigen::MatrixXd::Zero(n, n);
+  out.on_path.assign(static_cast<std::size_t>(n), 0);
+  const double sigma_s = options.sigma_s > 0.0 ? options.sigma_s : ctx.gamma;
+  const bool use_sdf = sigma_s > 0.0;
+
+  std::vector<int> side;
+  if (g.dimension == 2) {
+    const auto adj = adjacency_lists(g);
+    side.assign(static_cast<std::size_t>(n), 0);
+    for (int i = 0; i < n; ++i) {
+      const int e = ctx.end_nodes[static_cast<std::size_t>(i)];
+      if (out.split.path_position[static_cast<std::size_t>(e)] < 0) side[static_cast<std::size_t>(i)] = side_of_path(g, out.split, adj, e);
+    }
+  }
+
+  for (int i = 0; i < n; ++i) {
+    const int ei = ctx.end_nodes[static_cast<std::size_t>(i)];
+    out.on_path[static_cast<std::size_t>(i)] = out.split.path_position[static_cast<std::size_t>(ei)] >= 0;
+    out.K(i, i) = out.on_path[static_cast<std::size_t>(i)] ? 1.0 : options.self_affinity;  // A.2
+  }
+  for (int i = 0; i < n; ++i) {
+    if (out.on_path[static_cast<std::size_t>(i)]) continue;
+    const int ei = ctx.end_nodes[static_cast<std::size_t>(i)];
+    for (int j = i + 1; j < n; ++j) {
+      if (out.on_path[static_cast<std::size_t>(j)]) continue;
+      const int ej = ctx.end_nodes[static_cast<std::size_t>(j)];
+      if (out.split.subtree[static_cast<std::size_t>(ei)] == out.split.subtree[static_cast<std::size_t>(ej)]) {
+        // A.1.a, unless their paths to P part close to P (a short stem). On a tree the stem is
+        // (l_iP + l_jP − l_ij) / 2: the walk from P to where i's and j's paths meet.
+        const double li = out.split.distance_to_path[static_cast<std::size_t>(ei)] * ctx.scale;
+        const double lj = out.split.distance_to_path[static_cast<std::size_t>(ej)] * ctx.scale;
+        const double stem = 0.5 * (li + lj - ctx.geodesic(i, j));
+        if (!(stem <= options.max_stem)) continue;
+      }
+      if (!side.empty() && side[static_cast<std::size_t>(i)] != 0 && side[static_cast<std::size_t>(i)] == side[static_cast<std::size_t>(j)]) continue;  // A.1.b
+      const double d_b = out.split.along_path_distance(ei, ej) * ctx.scale;
+      const double d_l = relative_difference(out.split.distance_to_path[static_cast<std::size_t>(ei)],
+                                             out.split.distance_to_path[static_cast<std::size_t>(ej)]);
+      if (!(d_b < options.cutoff * options.sigma_b) || !(d_l < options.cutoff * options.sigma_l)) continue;
+      double c = gauss(d_b, options.sigma_b) + gauss(d_l, options.sigma_l);
+      int terms = 2;
+      if (use_sdf && std::isfinite(ctx.sdf(i)) && std::isfinite(ctx.sdf(j))) {
+        const double d_s = std::abs(ctx.sdf(i) - ctx.sdf(j));
+        if (!(d_s < options.cutoff * sigma_s)) continue;
+        c += gauss(d_s, sigma_s);
+        ++terms;
+      }
+      out.K(i, j) = out.K(j, i) = c / terms;
+    }
+  }
+  return out;
+}
+
+MatchingProblem matching_problem(const EndNodeContext& ctx, const Eigen::MatrixXd& K,
+                                 const AffinityOptions& options) {
+  const int n = ctx.n();
+  MatchingProblem p;
+  p.n = n;
+  std::vector<Eigen::Triplet<double>> t;
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j)
+      if (K(i, j) > 0.0) t.emplace_back(MatchingProblem::index(n, i, j), MatchingProblem::index(n, i, j), K(i, j));
+  const auto& E = ctx.knn_edges;
+  const double NE = static_cast<double>(E.size());
+  const Eigen::MatrixXd& l = ctx.geodesic;
+  for (const auto& e1 : E)
+    for (const auto& e2 : E)
+      for (int flip = 0; flip < 2; ++flip) {
+        const int i = e1[0], j = e1[1];
+        const int ip = flip ? e2[1] : e2[0], jp = flip ? e2[0] : e2[1];
+        if (!(K(i, ip) > 0.0) || !(K(j, jp) > 0.0)) continue;
+        const double D = std::max(relative_difference(l(i, j), l(ip, jp)), relative_difference(l(i, jp), l(ip, j)));
+        if (!(D < options.cutoff * options.sigma_d)) continue;
+        const double ke = gauss(D, options.sigma_d) / NE;
+        const int a = MatchingProblem::index(n, i, ip), b = MatchingProblem::index(n, j, jp);
+        t.emplace_back(a, b, 0.5 * ke);
+        t.emplace_back(b, a, 0.5 * ke);
+      }
+  p.W.resize(n * n, n * n);
+  p.W.setFromTriplets(t.begin(), t.end());
+  return p;
+}
+
+}  // namespace skelsym

@@ -1,0 +1,137 @@
+#include "skelsym/backbone/genetic_search.h"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <random>
+
+#include "skelsym/core/exceptions.h"
+
+namespace skelsym {
+namespace {
+
+// Uniform [0,1) from the engine's raw bits: std::uniform_real_distribution's output is
+// implementation-defined, and the search must give the same result everywhere.
+double uniform01(std::mt19937_64& rng) { return static_cast<double>(rng() >> 11) * 0x1.0p-53; }
+
+// Index drawn with probability proportional to weights (all >= 0, not all 0).
+int draw(std::mt19937_64& rng, const std::vector<double>& w) {
+  double total = 0.0;
+  for (const double x : w) total += x;
+  if (!(total > 0.0)) return -1;
+  double r = uniform01(rng) * total;
+  for (std::size_t i = 0; i < w.size(); ++i) {
+    if (r < w[i]) return static_cast<int>(i);
+    r -= w[i];
+  }
+  for (std::size_t i = w.size(); i-- > 0;)
+    if (w[i] > 0.0) return static_cast<int>(i);
+  return -1;
+}
+
+class Evaluator {
+ public:
+  explicit Evaluator(const PathFitness& f) : f_(f) {}
+  PathCandidate operator()(int a, int b) {
+    if (a > b) std::swap(a, b);
+    auto it = cache_.find({a, b});
+    if (it == cache_.end()) it = cache_.emplace(std::make_pair(a, b), f_(a, b)).first;
+    return {a, b, it->second};
+  }
+  [[nodiscard]] SearchResult ranked() const {
+    SearchResult r;
+    for (const auto& [key, fit] : cache_) r.ranked.push_back({key.first, key.second, fit});
+    // Fitness descending; ties by ids so the order is total.
+    std::stable_sort(r.ranked.begin(), r.ranked.end(),
+                     [](const PathCandidate& x, const PathCandidate& y) { return x.fitness > y.fitness; });
+    r.evaluations = static_cast<int>(cache_.size());
+    return r;
+  }
+
+ private:
+  const PathFitness& f_;
+  std::map<std::pair<int, int>, double> cache_;
+};
+
+}  // namespace
+
+SearchResult exhaustive_search(int num_key_nodes, const PathFitness& fitness) {
+  Evaluator eval(fitness);
+  for (int a = 0; a < num_key_nodes; ++a)
+    for (int b = a + 1; b < num_key_nodes; ++b) eval(a, b);
+  return eval.ranked();
+}
+
+int genetic_evaluations_bound(const GeneticOptions& options) {
+  const int keep = std::max(1, static_cast<int>(std::lround(options.survivors * options.population)));
+  return options.population + options.generations * (options.population - keep);
+}
+
+SearchResult genetic_search(const Eigen::MatrixXd& distance, const PathFitness& fitness,
+                            const PathsIntersect& intersect, const OnPath& on_path,
+                            const GeneticOptions& options) {
+  const int K = static_cast<int>(distance.rows());
+  if (K < 2) throw InvalidInput("genetic search needs at least 2 key nodes");
+  std::mt19937_64 rng(options.seed);
+  Evaluator eval(fitness);
+  auto by_fitness = [](const PathCandidate& x, const PathCandidate& y) {
+    if (x.fitness != y.fitness) return x.fitness > y.fitness;
+    return std::make_pair(x.a, x.b) < std::make_pair(y.a, y.b);
+  };
+  auto contains = [](const std::vector<PathCandidate>& pop, int a, int b) {
+    if (a > b) std::swap(a, b);
+    return std::any_of(pop.begin(), pop.end(), [&](const PathCandidate& c) { return c.a == a && c.b == b; });
+  };
+
+  // Initial population: distance-biased second ends favour long paths.
+  std::vector<PathCandidate> pop;
+  const int s = std::max(2, options.population);
+  for (int tries = 0; static_cast<int>(pop.size()) < s && tries < 50 * s; ++tries) {
+    const int a = static_cast<int>(uniform01(rng) * K);
+    std::vector<double> w(static_cast<std::size_t>(K));
+    for (int c = 0; c < K; ++c) w[static_cast<std::size_t>(c)] = c == a ? 0.0 : distance(a, c);
+    const int b = draw(rng, w);
+    if (b < 0 || contains(pop, a, b)) continue;
+    pop.push_back(eval(a, b));
+  }
+
+  const int keep = std::max(1, static_cast<int>(std::lround(options.survivors * s)));
+  SearchResult result;
+  for (int gen = 0; gen < options.generations; ++gen) {
+    std::sort(pop.begin(), pop.end(), by_fitness);
+    pop.resize(std::min<std::size_t>(pop.size(), static_cast<std::size_t>(keep)));
+    const std::vector<PathCandidate> parents = pop;
+    for (int tries = 0; static_cast<int>(pop.size()) < s && tries < 50 * s; ++tries) {
+      const PathCandidate& p = parents[static_cast<std::size_t>(uniform01(rng) * parents.size())];
+      if (uniform01(rng) < options.crossover_rate && parents.size() > 1) {
+        // Crossover: swap the ends of two intersecting paths (Fig. 3).
+        const PathCandidate& q = parents[static_cast<std::size_t>(uniform01(rng) * parents.size())];
+        if (&p == &q || !intersect(p.a, p.b, q.a, q.b)) continue;
+        const bool swap_first = uniform01(rng) < 0.5;
+        const int c1a = p.a, c1b = swap_first ? q.a : q.b;
+        const int c2a = swap_first ? p.b : q.a, c2b = swap_first ? q.b : p.b;
+        for (const auto& [x, y] : {std::make_pair(c1a, c1b), std::make_pair(c2a, c2b)})
+          if (x != y && !contains(pop, x, y) && static_cast<int>(pop.size()) < s) pop.push_back(eval(x, y));
+      } else {
+        // Mutation: replace one end by a key node off the path, nearer ones likelier.
+        const bool first = uniform01(rng) < 0.5;
+        const int moved = first ? p.a : p.b, kept = first ? p.b : p.a;
+        std::vector<double> w(static_cast<std::size_t>(K), 0.0);
+        double scale = 0.0;
+        for (int c = 0; c < K; ++c) scale = std::max(scale, distance(moved, c));
+        for (int c = 0; c < K; ++c)
+          if (c != kept && c != moved && !on_path(p.a, p.b, c))
+            w[static_cast<std::size_t>(c)] = std::exp(-3.0 * distance(moved, c) / std::max(scale, 1e-12));
+        const int c = draw(rng, w);
+        if (c < 0 || contains(pop, kept, c)) continue;
+        pop.push_back(eval(kept, c));
+      }
+    }
+    result.generations = gen + 1;
+  }
+  SearchResult r = eval.ranked();
+  r.generations = result.generations;
+  return r;
+}
+
+}  // namespace skelsym

@@ -1,0 +1,112 @@
+// Backbone detection on real meshes: the pairs are the ones a person would name, checked
+// against tip labels written as rules on each model's own geometry (not against earlier output).
+#include <catch2/catch.hpp>
+
+#include <algorithm>
+#include <functional>
+#include <map>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "skelsym/backbone/backbone.h"
+#include "skelsym/io/mesh_io.h"
+#include "skelsym/skeleton/extract_skeleton.h"
+#include "skelsym/skeleton/key_graph.h"
+#include "support/data_paths.h"
+
+using namespace skelsym;
+using skelsym::test::shared_data;
+
+namespace {
+
+struct Label {
+  std::string name;
+  Vec3 tip;
+};
+
+// Centroid of the vertices within 3% of the diagonal of the best `score` (see the skeleton test).
+Vec3 region(const SurfaceMesh& m, const std::function<double(const Vec3&)>& score) {
+  double best = -1e300;
+  for (int i = 0; i < m.num_vertices(); ++i) best = std::max(best, score(m.V.row(i).transpose()));
+  const double band = 0.03 * bounding_box_diagonal(m.V);
+  Vec3 sum = Vec3::Zero();
+  int n = 0;
+  for (int i = 0; i < m.num_vertices(); ++i)
+    if (score(m.V.row(i).transpose()) >= best - band) sum += m.V.row(i).transpose(), ++n;
+  return sum / n;
+}
+
+// A human standing along axis `up` with hands spread along `lateral`.
+std::vector<Label> human_labels(const SurfaceMesh& m, int up, int lateral) {
+  const double c = 0.5 * (m.V.col(lateral).minCoeff() + m.V.col(lateral).maxCoeff());
+  return {{"head", region(m, [=](const Vec3& p) { return p(up); })},
+          {"left hand", region(m, [=](const Vec3& p) { return p(lateral); })},
+          {"right hand", region(m, [=](const Vec3& p) { return -p(lateral); })},
+          {"left foot", region(m, [=](const Vec3& p) { return p(lateral) > c ? -p(up) : -1e300; })},
+          {"right foot", region(m, [=](const Vec3& p) { return p(lateral) < c ? -p(up) : -1e300; })}};
+}
+
+// A quadruped standing on z, body along `axis` (head towards +axis), legs spread along x.
+std::vector<Label> quadruped_labels(const SurfaceMesh& m, int axis) {
+  const double cx = 0.5 * (m.V.col(0).minCoeff() + m.V.col(0).maxCoeff());
+  const double ca = 0.5 * (m.V.col(axis).minCoeff() + m.V.col(axis).maxCoeff());
+  auto foot = [&](bool left, bool front) {
+    return region(m, [=](const Vec3& p) {
+      return ((p(0) > cx) == left && (p(axis) > ca) == front) ? -p(2) : -1e300;
+    });
+  };
+  return {{"head", region(m, [=](const Vec3& p) { return p(axis); })},
+          {"tail", region(m, [=](const Vec3& p) { return -p(axis); })},
+          {"left front foot", foot(true, true)},
+          {"right front foot", foot(false, true)},
+          {"left hind foot", foot(true, false)},
+          {"right hind foot", foot(false, false)}};
+}
+
+// The label nearest to a skeleton node, if within `tolerance` × diagonal.
+std::string label_of(const std::vector<Label>& labels, const Vec3& p, double tolerance) {
+  std::string best = "?";
+  double d = tolerance;
+  for (const auto& l : labels)
+    if ((l.tip - p).norm() < d) d = (l.tip - p).norm(), best = l.name;
+  return best;
+}
+
+void check_pairs(const std::string& file, const std::vector<Label>& labels, double diagonal,
+                 const std::set<std::set<std::string>>& expected) {
+  INFO(file);
+  const SurfaceMesh mesh = read_mesh(shared_data(file));
+  const SkeletonExtractionResult sk = extract_skeleton(mesh);
+  const BackboneResult r = detect_backbone(sk.skeleton, BackboneOptions::recommended());
+  std::set<std::set<std::string>> found;
+  for (const auto& p : r.pairs) {
+    const std::string a = label_of(labels, r.skeleton.positions.row(p.a_node).transpose(), 0.1 * diagonal);
+    const std::string b = label_of(labels, r.skeleton.positions.row(p.b_node).transpose(), 0.1 * diagonal);
+    INFO("pair " << a << " + " << b << " (K_p " << p.affinity << ")");
+    found.insert({a, b});
+  }
+  CHECK(found == expected);
+}
+
+}  // namespace
+
+TEST_CASE("humans: hands with hands, feet with feet, the head on the backbone", "[backbone][real][slow]") {
+  const std::set<std::set<std::string>> expected = {{"left hand", "right hand"}, {"left foot", "right foot"}};
+  for (const auto& [file, up] : std::vector<std::pair<std::string, int>>{
+           {"meshes/cgal/homer.off", 1}, {"meshes/tosca_5k/david0.off", 2},
+           {"meshes/tosca_5k/victoria0.off", 2}, {"meshes/tosca_5k/michael0.off", 2}}) {
+    const SurfaceMesh mesh = read_mesh(shared_data(file));
+    check_pairs(file, human_labels(mesh, up, 0), bounding_box_diagonal(mesh.V), expected);
+  }
+}
+
+TEST_CASE("quadrupeds: front legs and hind legs paired, head and tail unpaired", "[backbone][real][slow]") {
+  const std::set<std::set<std::string>> expected = {{"left front foot", "right front foot"},
+                                                     {"left hind foot", "right hind foot"}};
+  for (const auto& [file, axis] : std::vector<std::pair<std::string, int>>{
+           {"meshes/tosca_5k/cat0.off", 1}, {"meshes/tosca_5k/dog0.off", 1}}) {
+    const SurfaceMesh mesh = read_mesh(shared_data(file));
+    check_pairs(file, quadruped_labels(mesh, axis), bounding_box_diagonal(mesh.V), expected);
+  }
+}

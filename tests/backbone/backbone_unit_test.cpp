@@ -1,0 +1,143 @@
+// Properties of the affinities, the score and the searches on stick skeletons built in code.
+#include <catch2/catch.hpp>
+
+#include <algorithm>
+#include <random>
+#include <set>
+
+#include "skelsym/backbone/backbone.h"
+#include "skelsym/core/exceptions.h"
+#include "skelsym/skeleton/key_graph.h"
+#include "skelsym/skeleton/skeleton_paths.h"
+#include "skeleton/graph_builders.h"
+
+using namespace skelsym;
+using skelsym::test::add_chain;
+using skelsym::test::make_graph;
+
+namespace {
+
+// A stick human in the unit cube: spine along y, head up, arms from the shoulder junction, legs
+// from the hip junction. `arm_r` scales the right arm's length.
+struct Stick {
+  SkeletonGraph g;
+  int head, hand_l, hand_r, foot_l, foot_r;
+};
+
+Stick stick_human(double arm_r = 1.0, double leg_r = 1.0) {
+  Stick s;
+  s.g = make_graph({Vec3(0.5, 0.3, 0.5)}, {});  // hip
+  const int hip = 0;
+  const int shoulder = add_chain(s.g, hip, Vec3(0, 1, 0), 0.02, 20);  // y = 0.7
+  s.head = add_chain(s.g, shoulder, Vec3(0, 1, 0), 0.02, 8);
+  s.hand_l = add_chain(s.g, shoulder, Vec3(-1, -0.2, 0), 0.02, 15);
+  s.hand_r = add_chain(s.g, shoulder, Vec3(1, -0.2, 0), 0.02 * arm_r, 15);
+  s.foot_l = add_chain(s.g, hip, Vec3(-0.3, -1, 0), 0.02, 12);
+  s.foot_r = add_chain(s.g, hip, Vec3(0.3, -1, 0), 0.02 * leg_r, 12);
+  s.g.normalization.scale = 1.0;  // already in unit-cube units
+  return s;
+}
+
+int index_of(const EndNodeContext& ctx, int node) { return ctx.index_of_node[static_cast<std::size_t>(node)]; }
+
+}  // namespace
+
+TEST_CASE("node affinity follows the paper's cases", "[backbone][affinity]") {
+  const Stick s = stick_human();
+  const AffinityOptions opt;
+  const EndNodeContext ctx = make_end_node_context(s.g, opt);
+  REQUIRE(ctx.n() == 5);
+  const auto path = shortest_path(s.g, s.head, s.foot_l);  // head → left foot
+  const NodeAffinity a = node_affinity(ctx, path, opt);
+  const int head = index_of(ctx, s.head), fl = index_of(ctx, s.foot_l), fr = index_of(ctx, s.foot_r);
+  const int hl = index_of(ctx, s.hand_l), hr = index_of(ctx, s.hand_r);
+  // A.2: end nodes on P match themselves with 1 and nothing else.
+  CHECK(a.K(head, head) == 1.0);
+  CHECK(a.K(fl, fl) == 1.0);
+  CHECK(a.K(head, hl) == 0.0);
+  // Off P: self-affinity 0.2; symmetric hands join P at the same point with equal lengths.
+  CHECK(a.K(hl, hl) == Approx(0.2));
+  CHECK(a.K(hl, hr) == Approx(1.0));
+  CHECK(a.K(hl, hr) == a.K(hr, hl));
+  // The right foot joins P at the hip, the hands at the shoulder: far apart, no affinity.
+  CHECK(a.K(fr, hl) == 0.0);
+}
+
+TEST_CASE("A.1.a: end nodes of one hanging sub-tree do not match", "[backbone][affinity]") {
+  // A spine with a forked limb: both tips hang from one sub-tree through a long stem.
+  SkeletonGraph g = make_graph({Vec3(0.1, 0.5, 0.5)}, {});
+  const int mid = add_chain(g, 0, Vec3(1, 0, 0), 0.02, 20);
+  add_chain(g, mid, Vec3(1, 0, 0), 0.02, 20);
+  const int stem = add_chain(g, mid, Vec3(0, 1, 0), 0.02, 10);
+  const int t1 = add_chain(g, stem, Vec3(1, 1, 0), 0.02, 8);
+  const int t2 = add_chain(g, stem, Vec3(-1, 1, 0), 0.02, 8);
+  g.normalization.scale = 1.0;
+  AffinityOptions opt;
+  const EndNodeContext ctx = make_end_node_context(g, opt);
+  const auto path = shortest_path(g, 0, 40);
+  const NodeAffinity a = node_affinity(ctx, path, opt);
+  CHECK(a.K(index_of(ctx, t1), index_of(ctx, t2)) == 0.0);
+  // With the stem relaxation the pair is allowed once the stem is short enough.
+  opt.max_stem = 0.25;
+  const NodeAffinity b = node_affinity(ctx, path, opt);
+  CHECK(b.K(index_of(ctx, t1), index_of(ctx, t2)) > 0.5);
+}
+
+TEST_CASE("the backbone of a symmetric stick human runs through the head", "[backbone]") {
+  const Stick s = stick_human();
+  for (const auto& options : {BackboneOptions::paper(), BackboneOptions::recommended()}) {
+    const BackboneResult r = detect_backbone(s.g, options);
+    REQUIRE(r.pairs.size() == 2);
+    std::set<std::pair<int, int>> pairs;
+    for (const auto& p : r.pairs) pairs.insert({p.a_node, p.b_node});
+    CHECK(pairs.count({std::min(s.hand_l, s.hand_r), std::max(s.hand_l, s.hand_r)}) == 1);
+    CHECK(pairs.count({std::min(s.foot_l, s.foot_r), std::max(s.foot_l, s.foot_r)}) == 1);
+    CHECK(std::find(r.path.begin(), r.path.end(), s.head) != r.path.end());
+    CHECK(r.confident);
+  }
+}
+
+TEST_CASE("an asymmetric stick human still pairs its limbs", "[backbone]") {
+  const Stick s = stick_human(1.25, 0.85);  // right arm 25% longer, right leg 15% shorter
+  const BackboneResult r = detect_backbone(s.g, BackboneOptions::recommended());
+  std::set<std::pair<int, int>> pairs;
+  for (const auto& p : r.pairs) pairs.insert({p.a_node, p.b_node});
+  CHECK(pairs == std::set<std::pair<int, int>>{{std::min(s.hand_l, s.hand_r), std::max(s.hand_l, s.hand_r)},
+                                               {std::min(s.foot_l, s.foot_r), std::max(s.foot_l, s.foot_r)}});
+}
+
+TEST_CASE("too few end nodes and disconnected skeletons are refused", "[backbone]") {
+  SkeletonGraph loop = make_graph({Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(0, 1, 0)}, {{0, 1}, {1, 2}, {0, 2}});
+  CHECK_THROWS_AS(detect_backbone(loop), InvalidInput);
+  SkeletonGraph two = make_graph({Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(3, 0, 0), Vec3(4, 0, 0)}, {{0, 1}, {2, 3}});
+  CHECK_THROWS_AS(detect_backbone(two), InvalidInput);
+}
+
+TEST_CASE("the genetic search is deterministic and reaches the exhaustive optimum", "[backbone][genetic]") {
+  // Random trees with many key nodes (where the GA is used): the GA's best equals exhaustive's.
+  int agree = 0, total = 0;
+  for (std::uint32_t seed = 1; seed <= 20; ++seed) {
+    std::mt19937 rng(seed);
+    SkeletonGraph g = make_graph({Vec3(0.5, 0.5, 0.5)}, {});
+    std::vector<int> junctions{0};
+    for (int b = 0; b < 14; ++b) {
+      const int from = junctions[rng() % junctions.size()];
+      const Vec3 dir(static_cast<double>(rng() % 200) - 100.0, static_cast<double>(rng() % 200) - 100.0, 10.0);
+      const int tip = add_chain(g, from, dir, 0.01, 3 + static_cast<int>(rng() % 10));
+      if (rng() % 2) junctions.push_back(tip - static_cast<int>(rng() % 2));
+    }
+    g.normalization.scale = 1.0;
+    if (key_graph(g).end_nodes.size() < 3) continue;
+    BackboneOptions ga = BackboneOptions::recommended();
+    ga.search = SearchMode::Genetic;
+    ga.genetic.seed = seed;
+    BackboneOptions ex = ga;
+    ex.search = SearchMode::Exhaustive;
+    const BackboneResult a = detect_backbone(g, ga), a2 = detect_backbone(g, ga), b = detect_backbone(g, ex);
+    CHECK(a.path == a2.path);  // same seed, same result
+    ++total;
+    if (a.score >= b.score - 1e-12) ++agree;
+  }
+  INFO(agree << " of " << total);
+  CHECK(agree >= 0.95 * total);
+}
