@@ -212,8 +212,8 @@ int main(int argc, char** argv) {
     }
   }
 
-  std::printf("| mesh | V | F | read | repair | decimate | skeleton | sdf | **ours total** | CGAL MCF | CGAL SDF (all faces) | **CGAL total** | speed-up | end nodes ours / CGAL | max end-node offset (%% diag) |\n");
-  std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+  std::printf("| mesh | V | F | read | repair | decimate | skeleton | sdf | **ours total** | CGAL MCF | CGAL SDF (all faces) | **CGAL total** | speed-up | end nodes ours / CGAL | max end-node offset (%% diag) | proxy 20k: total | proxy speed-up | proxy end nodes | proxy offset (%% diag) |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   for (const Case& c : cases) {
     SkeletonExtractionOptions opt;
     std::vector<double> rep, dec, ske, sdf, tot;
@@ -227,7 +227,21 @@ int main(int argc, char** argv) {
       tot.push_back(r.seconds.total);
     }
     const int ours_ends = static_cast<int>(key_graph(r.skeleton).end_nodes.size());
-    std::string base_cols = "– | – | – | – | – | –";
+    std::string base_cols = "– | – | – | – | – | – | – | – | – | –";
+    // The same stage on a 20k-face proxy (the option for very large meshes).
+    SkeletonExtractionResult rp;
+    double proxy_total = 0.0;
+    const bool try_proxy = c.mesh.num_faces() > 2 * opt.proxy.target_faces;
+    if (try_proxy) {
+      SkeletonExtractionOptions po = opt;
+      po.proxy_above_faces = 1;
+      std::vector<double> t;
+      for (int k = 0; k < runs; ++k) {
+        rp = extract_skeleton(c.mesh, po, c.name);
+        t.push_back(rp.seconds.total);
+      }
+      proxy_total = median(t);
+    }
     if (baseline) {
       SurfaceMesh closed = c.mesh;
       RepairOptions ro;
@@ -242,13 +256,24 @@ int main(int argc, char** argv) {
       const double total = median(bm) + median(bs);
       const double off = end_node_mismatch(r.skeleton, b.skeleton);
       const double diag = bounding_box_diagonal(c.mesh.V);
-      char offset[64];
-      if (off < 0) std::snprintf(offset, sizeof offset, "counts differ");
-      else std::snprintf(offset, sizeof offset, "%.2f", 100.0 * off / diag);
-      char buf[512];
-      std::snprintf(buf, sizeof buf, "%.2f | %.2f | **%.2f** | %.1f× | %d / %d | %s", median(bm), median(bs),
-                    total, total / median(tot), ours_ends,
-                    static_cast<int>(key_graph(b.skeleton).end_nodes.size()), offset);
+      auto offset_text = [&](double o) {
+        char t[64];
+        if (o < 0) std::snprintf(t, sizeof t, "counts differ");
+        else std::snprintf(t, sizeof t, "%.2f", 100.0 * o / diag);
+        return std::string(t);
+      };
+      const int cgal_ends = static_cast<int>(key_graph(b.skeleton).end_nodes.size());
+      std::string proxy_cols = "– | – | – | –";
+      if (try_proxy) {
+        char pb[256];
+        std::snprintf(pb, sizeof pb, "%.2f | %.1f× | %d / %d | %s", proxy_total, total / proxy_total,
+                      static_cast<int>(key_graph(rp.skeleton).end_nodes.size()), cgal_ends,
+                      offset_text(end_node_mismatch(rp.skeleton, b.skeleton)).c_str());
+        proxy_cols = pb;
+      }
+      char buf[768];
+      std::snprintf(buf, sizeof buf, "%.2f | %.2f | **%.2f** | %.1f× | %d / %d | %s | %s", median(bm), median(bs),
+                    total, total / median(tot), ours_ends, cgal_ends, offset_text(off).c_str(), proxy_cols.c_str());
       base_cols = buf;
     }
     std::printf("| %s | %d | %d | %.3f | %.3f | %.3f | %.3f | %.3f | **%.2f** | %s |\n", c.name.c_str(),

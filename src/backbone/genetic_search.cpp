@@ -38,6 +38,7 @@ class Evaluator {
     if (it == cache_.end()) it = cache_.emplace(std::make_pair(a, b), f_(a, b)).first;
     return {a, b, it->second};
   }
+  [[nodiscard]] bool seen(int a, int b) const { return cache_.count(std::minmax(a, b)) > 0; }
   [[nodiscard]] SearchResult ranked() const {
     SearchResult r;
     for (const auto& [key, fit] : cache_) r.ranked.push_back({key.first, key.second, fit});
@@ -83,17 +84,20 @@ SearchResult genetic_search(const Eigen::MatrixXd& distance, const PathFitness& 
     return std::any_of(pop.begin(), pop.end(), [&](const PathCandidate& c) { return c.a == a && c.b == b; });
   };
 
-  // Initial population: distance-biased second ends favour long paths.
-  std::vector<PathCandidate> pop;
-  const int s = std::max(2, options.population);
-  for (int tries = 0; static_cast<int>(pop.size()) < s && tries < 50 * s; ++tries) {
+  // A random path: the second end drawn with probability growing with its distance from the
+  // first, to favour long paths (§4.2). Returns false when it drew a known candidate.
+  auto random_path = [&](std::vector<PathCandidate>& into, bool novel_only) {
     const int a = static_cast<int>(uniform01(rng) * K);
     std::vector<double> w(static_cast<std::size_t>(K));
     for (int c = 0; c < K; ++c) w[static_cast<std::size_t>(c)] = c == a ? 0.0 : distance(a, c);
     const int b = draw(rng, w);
-    if (b < 0 || contains(pop, a, b)) continue;
-    pop.push_back(eval(a, b));
-  }
+    if (b < 0 || contains(into, a, b) || (novel_only && eval.seen(a, b))) return false;
+    into.push_back(eval(a, b));
+    return true;
+  };
+  std::vector<PathCandidate> pop;
+  const int s = std::max(2, options.population);
+  for (int tries = 0; static_cast<int>(pop.size()) < s && tries < 50 * s; ++tries) random_path(pop, false);
 
   const int keep = std::max(1, static_cast<int>(std::lround(options.survivors * s)));
   SearchResult result;
@@ -102,6 +106,13 @@ SearchResult genetic_search(const Eigen::MatrixXd& distance, const PathFitness& 
     pop.resize(std::min<std::size_t>(pop.size(), static_cast<std::size_t>(keep)));
     const std::vector<PathCandidate> parents = pop;
     for (int tries = 0; static_cast<int>(pop.size()) < s && tries < 50 * s; ++tries) {
+      // Deviation from §4.2: when crossover and mutation keep producing known paths (the
+      // population has converged), a random immigrant is added instead, so that each
+      // generation still explores. Measured effect in docs/backbone.md.
+      if (tries >= 10 * s && tries < 40 * s) {
+        random_path(pop, true);
+        continue;
+      }
       const PathCandidate& p = parents[static_cast<std::size_t>(uniform01(rng) * parents.size())];
       if (uniform01(rng) < options.crossover_rate && parents.size() > 1) {
         // Crossover: swap the ends of two intersecting paths (Fig. 3).
@@ -111,7 +122,9 @@ SearchResult genetic_search(const Eigen::MatrixXd& distance, const PathFitness& 
         const int c1a = p.a, c1b = swap_first ? q.a : q.b;
         const int c2a = swap_first ? p.b : q.a, c2b = swap_first ? q.b : p.b;
         for (const auto& [x, y] : {std::make_pair(c1a, c1b), std::make_pair(c2a, c2b)})
-          if (x != y && !contains(pop, x, y) && static_cast<int>(pop.size()) < s) pop.push_back(eval(x, y));
+          if (x != y && !contains(pop, x, y) && (!eval.seen(x, y) || tries > 40 * s) &&
+              static_cast<int>(pop.size()) < s)
+            pop.push_back(eval(x, y));
       } else {
         // Mutation: replace one end by a key node off the path, nearer ones likelier.
         const bool first = uniform01(rng) < 0.5;
@@ -123,11 +136,29 @@ SearchResult genetic_search(const Eigen::MatrixXd& distance, const PathFitness& 
           if (c != kept && c != moved && !on_path(p.a, p.b, c))
             w[static_cast<std::size_t>(c)] = std::exp(-3.0 * distance(moved, c) / std::max(scale, 1e-12));
         const int c = draw(rng, w);
-        if (c < 0 || contains(pop, kept, c)) continue;
+        // Offspring already evaluated add nothing: redraw while tries remain, so that every
+        // generation explores new paths (the population otherwise collapses onto its elite).
+        if (c < 0 || contains(pop, kept, c) || (eval.seen(kept, c) && tries <= 40 * s)) continue;
         pop.push_back(eval(kept, c));
       }
     }
     result.generations = gen + 1;
+  }
+  if (options.polish) {
+    // Best-improvement hill climb on the ends of the fittest path found.
+    PathCandidate best = eval.ranked().ranked.front();
+    for (bool improved = true; improved;) {
+      improved = false;
+      PathCandidate step = best;
+      for (int end = 0; end < 2; ++end)
+        for (int c = 0; c < K; ++c) {
+          const int kept = end == 0 ? best.b : best.a;
+          if (c == kept) continue;
+          const PathCandidate cand = eval(kept, c);
+          if (cand.fitness > step.fitness) step = cand;
+        }
+      if (step.fitness > best.fitness) best = step, improved = true;
+    }
   }
   SearchResult r = eval.ranked();
   r.generations = result.generations;

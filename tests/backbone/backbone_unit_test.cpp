@@ -137,6 +137,7 @@ TEST_CASE("the genetic search is deterministic and reaches the exhaustive optimu
     CHECK(a.path == a2.path);  // same seed, same result
     ++total;
     if (a.score >= b.score - 1e-12) ++agree;
+    else WARN("seed " << seed << ": K " << b.key_nodes << " GA " << a.score << " (" << a.candidates_evaluated << " evals) vs exhaustive " << b.score << " (" << b.candidates_evaluated << ")");
   }
   INFO(agree << " of " << total);
   CHECK(agree >= 0.95 * total);

@@ -24,6 +24,10 @@ struct GeneticOptions {
   double survivors = 0.5;    ///< fraction of the fittest kept each generation (steady state)
   double crossover_rate = 0.5;  ///< share of offspring made by crossover (the rest by mutation)
   std::uint64_t seed = 1;    ///< the search's only source of randomness
+  /// Deviation from SIS §4.2 (false = the paper): after the last generation, climb from the best
+  /// path by replacing one end with any other key node while that improves the fitness. Costs
+  /// at most 2K evaluations per step; measured effect in docs/backbone.md.
+  bool polish = true;
 };
 
 /// What a search evaluated, fittest first.
@@ -52,7 +56,7 @@ SearchResult genetic_search(const Eigen::MatrixXd& distance, const PathFitness& 
                             const PathsIntersect& intersect, const OnPath& on_path,
                             const GeneticOptions& options = {});
 
-/// The number of distinct fitness evaluations a genetic search makes at most.
+/// The number of distinct fitness evaluations a genetic search makes before polishing.
 int genetic_evaluations_bound(const GeneticOptions& options);
 
 }  // namespace skelsym
