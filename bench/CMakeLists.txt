@@ -3,3 +3,7 @@ add_executable(skelsym-bench-skeleton skeleton_bench.cpp)
 target_link_libraries(skelsym-bench-skeleton PRIVATE skelsym CGAL::CGAL skelsym_warnings)
 target_compile_definitions(skelsym-bench-skeleton PRIVATE SKELSYM_SHARED_DATA_DIR="${SKELSYM_SHARED_DATA_DIR}")
 set_target_properties(skelsym-bench-skeleton PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+
+add_executable(skelsym-bench-backbone backbone_bench.cpp)
+target_link_libraries(skelsym-bench-backbone PRIVATE skelsym skelsym_warnings)
+set_target_properties(skelsym-bench-backbone PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)

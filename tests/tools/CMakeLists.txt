@@ -12,3 +12,9 @@ if(SKELSYM_BUILD_BENCH)
     COMMAND skelsym-bench-skeleton --runs 1 --baseline-runs 1 --no-subdivided
             ${SKELSYM_SHARED_DATA_DIR}/meshes/cgal/cactus.off)
 endif()
+
+if(SKELSYM_BUILD_TOOLS)
+  add_test(NAME cli_backbone
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/backbone_cli_test.sh
+            $<TARGET_FILE:skelsym-skeleton> $<TARGET_FILE:skelsym-backbone> ${SKELSYM_SHARED_DATA_DIR})
+endif()

@@ -1,0 +1,114 @@
+// Benchmark of backbone detection with the skeleton given, at the end-node counts of SIS
+// Table 1 (5, 8, 18, 32): genetic and exhaustive search side by side, medians of several runs.
+//
+//   skelsym-bench-backbone [--runs N]
+//
+// Skeletons: stick figures built here (a spine with limb pairs, each limb 20-30% longer on the
+// right and bent at random), so that the end-node count is exact.
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "skelsym/backbone/backbone.h"
+#include "skelsym/core/stopwatch.h"
+#include "skelsym/skeleton/key_graph.h"
+
+namespace {
+
+using namespace skelsym;
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v.empty() ? 0.0 : (v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]));
+}
+
+int add_chain(SkeletonGraph& g, std::vector<Vec3>& P, std::vector<std::array<int, 2>>& E, int from,
+              Vec3 dir, double step, int count, std::mt19937& rng) {
+  int prev = from;
+  Vec3 p = P[static_cast<std::size_t>(from)];
+  for (int k = 0; k < count; ++k) {
+    dir += 0.05 * Vec3(static_cast<double>(rng() % 200) / 100.0 - 1.0, static_cast<double>(rng() % 200) / 100.0 - 1.0, 0.0);
+    p += step * dir.normalized();
+    P.push_back(p);
+    const int id = static_cast<int>(P.size()) - 1;
+    E.push_back({prev, id});
+    prev = id;
+  }
+  (void)g;
+  return prev;
+}
+
+// A spine with `pairs` limb pairs, a head and a tail, limbs forked `forks` times at the tip
+// (each fork adds end nodes on both sides), plus one unpaired limb if `extra`:
+// 2·pairs·(1 + forks) + 2 (+1) end nodes.
+SkeletonGraph stick_figure(int pairs, int forks, bool extra, std::uint32_t seed) {
+  std::mt19937 rng(seed);
+  SkeletonGraph g;
+  std::vector<Vec3> P{Vec3(0.5, 0.05, 0.5)};
+  std::vector<std::array<int, 2>> E;
+  int spine = add_chain(g, P, E, 0, Vec3(0, 1, 0), 0.9 / (10.0 * (pairs + 1)), 5, rng);  // tail end
+  if (extra) add_chain(g, P, E, spine, Vec3(0.2, -0.5, 1), 0.01, 8, rng);  // an unpaired limb
+  for (int k = 0; k < pairs; ++k) {
+    const double asym = 1.2 + 0.1 * static_cast<double>(rng() % 100) / 100.0;
+    for (const int side : {-1, 1}) {
+      const double step = side < 0 ? 0.012 : 0.012 * asym;
+      const int tip = add_chain(g, P, E, spine, Vec3(side, 0.1, 0), step, 12, rng);
+      for (int f = 0; f < forks; ++f) add_chain(g, P, E, tip - 4, Vec3(side, -0.6 - 0.3 * f, 0), step, 5, rng);
+    }
+    spine = add_chain(g, P, E, spine, Vec3(0, 1, 0), 0.9 / (10.0 * (pairs + 1)), 10, rng);
+  }
+  add_chain(g, P, E, spine, Vec3(0, 1, 0), 0.02, 5, rng);  // head
+  g.positions.resize(static_cast<Eigen::Index>(P.size()), 3);
+  for (std::size_t i = 0; i < P.size(); ++i) g.positions.row(static_cast<Eigen::Index>(i)) = P[i].transpose();
+  for (auto e : E) g.edges.push_back({std::min(e[0], e[1]), std::max(e[0], e[1])});
+  std::sort(g.edges.begin(), g.edges.end());
+  g.normalization.scale = 1.0;
+  return g;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  int runs = 5;
+  for (int i = 1; i < argc; ++i)
+    if (std::string(argv[i]) == "--runs" && i + 1 < argc) runs = std::max(1, std::atoi(argv[++i]));
+  struct Size {
+    int pairs, forks;
+    bool extra;
+  };
+  std::printf("| end nodes | key nodes | C(K,2) | auto: search | auto: seconds | genetic: evaluations | genetic: seconds | exhaustive: seconds | GA = exhaustive optimum (of 10 seeds) |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|\n");
+  for (const Size sz : {Size{1, 0, true}, Size{3, 0, false}, Size{4, 1, false}, Size{5, 2, false}}) {
+    const SkeletonGraph g = stick_figure(sz.pairs, sz.forks, sz.extra, 7);
+    const KeyGraph kg = key_graph(g);
+    const int K = kg.num_key_nodes();
+    BackboneOptions a = BackboneOptions::recommended();
+    BackboneOptions ga = a;
+    ga.search = SearchMode::Genetic;
+    BackboneOptions ex = a;
+    ex.search = SearchMode::Exhaustive;
+    std::vector<double> ta, tg, te;
+    BackboneResult ra, rg, re;
+    for (int r = 0; r < runs; ++r) {
+      ra = detect_backbone(g, a);
+      ta.push_back(ra.seconds.total);
+      rg = detect_backbone(g, ga);
+      tg.push_back(rg.seconds.total);
+      re = detect_backbone(g, ex);
+      te.push_back(re.seconds.total);
+    }
+    int optimal = 0;
+    for (std::uint64_t seed = 1; seed <= 10; ++seed) {
+      BackboneOptions s = ga;
+      s.genetic.seed = seed;
+      if (detect_backbone(g, s).score >= re.score - 1e-12) ++optimal;
+    }
+    std::printf("| %zu | %d | %d | %s | %.4f | %d | %.4f | %.4f | %d / 10 |\n", kg.end_nodes.size(), K,
+                K * (K - 1) / 2, ra.search.c_str(), median(ta), rg.candidates_evaluated, median(tg), median(te), optimal);
+    std::fflush(stdout);
+  }
+  return 0;
+}
