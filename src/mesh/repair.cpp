@@ -11,13 +11,7 @@
 #include <sstream>
 #include <tuple>
 
-// CGAL's templates are instantiated here with hidden visibility, so that a program that also
-// instantiates them (with other allocators or options) cannot interpose its copies on ours
-// (an ODR clash that crashed the benchmark, which calls CGAL's MCF directly). GMP/MPFR are
-// declared first: their functions live in other shared libraries and must stay visible.
-#include <gmp.h>
-#include <mpfr.h>
-#pragma GCC visibility push(hidden)
+#include "../detail/cgal_hidden_begin.h"
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Polygon_mesh_processing/border.h>
 #include <CGAL/Polygon_mesh_processing/connected_components.h>
@@ -32,7 +26,7 @@
 #include <CGAL/Polygon_mesh_processing/triangulate_hole.h>
 #include <CGAL/Surface_mesh.h>
 #include <CGAL/boost/graph/helpers.h>
-#pragma GCC visibility pop
+#include "../detail/cgal_hidden_end.h"
 
 #include "skelsym/core/exceptions.h"
 #include "skelsym/core/stopwatch.h"

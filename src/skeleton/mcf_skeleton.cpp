@@ -5,17 +5,11 @@
 // Before any CGAL header: makes the skeletonizer's internal polyhedron address-ordered.
 #include "detail/ordered_arena.h"
 
-// CGAL's templates are instantiated here with hidden visibility, so that a program that also
-// instantiates them (with other allocators or options) cannot interpose its copies on ours
-// (an ODR clash that crashed the benchmark, which calls CGAL's MCF directly). GMP/MPFR are
-// declared first: their functions live in other shared libraries and must stay visible.
-#include <gmp.h>
-#include <mpfr.h>
-#pragma GCC visibility push(hidden)
+#include "../detail/cgal_hidden_begin.h"
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Mean_curvature_flow_skeletonization.h>
 #include <CGAL/Surface_mesh.h>
-#pragma GCC visibility pop
+#include "../detail/cgal_hidden_end.h"
 
 #include <algorithm>
 #include <cmath>

@@ -14,6 +14,7 @@
 #include "skelsym/skeleton/extract_skeleton.h"
 #include "skelsym/skeleton/key_graph.h"
 #include "support/data_paths.h"
+#include "support/tip_labels.h"
 
 using namespace skelsym;
 using skelsym::test::shared_data;
@@ -25,16 +26,8 @@ struct Label {
   Vec3 tip;
 };
 
-// Centroid of the vertices within 3% of the diagonal of the best `score` (see the skeleton test).
 Vec3 region(const SurfaceMesh& m, const std::function<double(const Vec3&)>& score) {
-  double best = -1e300;
-  for (int i = 0; i < m.num_vertices(); ++i) best = std::max(best, score(m.V.row(i).transpose()));
-  const double band = 0.03 * bounding_box_diagonal(m.V);
-  Vec3 sum = Vec3::Zero();
-  int n = 0;
-  for (int i = 0; i < m.num_vertices(); ++i)
-    if (score(m.V.row(i).transpose()) >= best - band) sum += m.V.row(i).transpose(), ++n;
-  return sum / n;
+  return skelsym::test::extreme_region(m, score);
 }
 
 // A human standing along axis `up` with hands spread along `lateral`.

@@ -20,14 +20,10 @@ using skelsym::read_mesh;
 using skelsym::SurfaceMesh;
 using skelsym::test::scratch_dir;
 using skelsym::test::shared_data;
+using skelsym::test::write_file;
 
 namespace {
 
-std::string write_file(const std::string& dir, const std::string& name, const std::string& bytes) {
-  const std::string path = dir + "/" + name;
-  std::ofstream(path, std::ios::binary) << bytes;
-  return path;
-}
 
 std::string file_bytes(const std::string& path) {
   std::ifstream in(path, std::ios::binary);

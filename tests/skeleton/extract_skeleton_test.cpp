@@ -15,6 +15,7 @@
 #include "skelsym/skeleton/mcf_skeleton.h"
 #include "skelsym/skeleton/skeleton_paths.h"
 #include "support/data_paths.h"
+#include "support/tip_labels.h"
 
 using namespace skelsym;
 using skelsym::test::shared_data;
@@ -34,19 +35,9 @@ void require_partition(const SkeletonGraph& g, int num_vertices) {
   CHECK(wrong == 0);
 }
 
-// A tip label written as a rule on the model's own geometry, independent of the skeletonizer
-// ("the highest part is the top of the head"): the centroid of the vertices whose `score`
-// is within 3% of the bounding-box diagonal of the best one. A centroid rather than the single
-// extreme vertex, so that a long flat part (a shoe's sole) is labelled at its middle.
+// Tip labels by extreme regions (support/tip_labels.h).
 Vec3 extreme_vertex(const SurfaceMesh& m, const std::function<double(const Vec3&)>& score) {
-  double best = -1e300;
-  for (int i = 0; i < m.num_vertices(); ++i) best = std::max(best, score(m.V.row(i).transpose()));
-  const double band = 0.03 * bounding_box_diagonal(m.V);
-  Vec3 sum = Vec3::Zero();
-  int n = 0;
-  for (int i = 0; i < m.num_vertices(); ++i)
-    if (score(m.V.row(i).transpose()) >= best - band) sum += m.V.row(i).transpose(), ++n;
-  return sum / n;
+  return skelsym::test::extreme_region(m, score);
 }
 
 // Each labelled tip has its own end node within `tolerance` × bounding-box diagonal.

@@ -3,6 +3,7 @@
 // working directory.
 
 #include <filesystem>
+#include <fstream>
 #include <string>
 
 namespace skelsym::test {
@@ -23,6 +24,13 @@ inline std::string scratch_dir(const std::string& name) {
   std::filesystem::remove_all(p);
   std::filesystem::create_directories(p);
   return p.string();
+}
+
+/// Writes `bytes` to `dir/name` (binary) and returns the path: small broken files for tests.
+inline std::string write_file(const std::string& dir, const std::string& name, const std::string& bytes) {
+  const std::string path = dir + "/" + name;
+  std::ofstream(path, std::ios::binary) << bytes;
+  return path;
 }
 
 }  // namespace skelsym::test

@@ -4,14 +4,7 @@
 set -u
 skeleton_tool=$1; tool=$2; data=$3
 work=$(mktemp -d); trap 'rm -rf "$work"' EXIT
-fails=0; passes=0
-expect() {  # expect CODE NAME -- command...
-  local want=$1 name=$2; shift 3
-  "$@" > "$work/out.txt" 2> "$work/err.txt"; local got=$?
-  if [ "$got" -ne "$want" ]; then
-    echo "FAIL $name: exit $got, expected $want"; sed 's/^/  | /' "$work/err.txt" | head -5; fails=$((fails+1))
-  else passes=$((passes+1)); fi
-}
+source "$(dirname "$0")/cli_common.sh"
 mesh="$data/meshes/cgal/homer.off"
 expect 0 "skeleton" -- "$skeleton_tool" "$mesh" -o "$work/s.obj" --json "$work/s.json" -q
 expect 0 "backbone from skeleton" -- "$tool" "$mesh" --skeleton "$work/s.json" -o "$work/r1.json" --obj "$work/r1.obj" -q

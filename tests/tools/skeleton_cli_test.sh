@@ -6,19 +6,7 @@
 set -u
 tool=$1; data=$2
 work=$(mktemp -d); trap 'rm -rf "$work"' EXIT
-fails=0; passes=0
-
-expect() {  # expect CODE NAME -- command...
-  local want=$1 name=$2; shift 3
-  "$@" > "$work/out.txt" 2> "$work/err.txt"; local got=$?
-  if [ "$got" -ne "$want" ]; then
-    echo "FAIL $name: exit $got, expected $want"; sed 's/^/  | /' "$work/err.txt" | head -5; fails=$((fails+1))
-  elif [ "$want" -ne 0 ] && [ "$(wc -l < "$work/err.txt")" -lt 1 ]; then
-    echo "FAIL $name: no message on stderr"; fails=$((fails+1))
-  else
-    passes=$((passes+1))
-  fi
-}
+source "$(dirname "$0")/cli_common.sh"
 
 # --- usage errors: exit 2
 expect 2 "no arguments" -- "$tool"

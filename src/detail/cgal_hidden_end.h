@@ -1,0 +1,2 @@
+// Closes cgal_hidden_begin.h.
+#pragma GCC visibility pop
