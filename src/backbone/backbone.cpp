@@ -16,7 +16,9 @@ SelfMatching evaluate_backbone(const EndNodeContext& ctx, const std::vector<int>
   const NodeAffinity affinity = node_affinity(ctx, path, options.affinity);
   const MatchingProblem problem = matching_problem(ctx, affinity.K, options.affinity);
   const MatchingResult m = matcher.solve(problem);
-  return score_matching(ctx, path, affinity, problem, m.assignment, options.score);
+  SelfMatching sm = score_matching(ctx, path, affinity, problem, m.assignment, options.score);
+  sm.solver = m.solver;
+  return sm;
 }
 
 BackboneResult detect_backbone(const SkeletonGraph& input, const BackboneOptions& options) {
@@ -99,6 +101,7 @@ BackboneResult detect_backbone(const SkeletonGraph& input, const BackboneOptions
   const auto& best = search.ranked.front();
   const SelfMatching& m = evaluated[static_cast<std::size_t>(best.a * K + best.b)];
   result.path = path_of(best.a, best.b);
+  if (!m.solver.empty()) result.solver = m.solver;  // e.g. "exact" when `auto` chose it
   result.score = m.score;
   result.J = m.J;
   result.penalty = m.penalty;

@@ -49,22 +49,25 @@ int run(CLI::App& app, int argc, char** argv, const std::function<int()>& body) 
 
 ProgressCallback stderr_progress(const std::string& tool, bool quiet) {
   if (quiet) return {};
-  // Print a stage's start, its end, and at most every 10% in between.
+  // One line when a stage starts, then at most one per 10% for stages that report progress;
+  // nothing at completion (the summary line follows).
   struct State {
     std::string stage;
     int last_decile = -1;
   };
   auto state = std::make_shared<State>();
   return [tool, state](std::string_view stage, double fraction) {
-    const int decile = static_cast<int>(fraction * 10.0);
     if (stage != state->stage) {
       state->stage = std::string(stage);
-      state->last_decile = -1;
+      state->last_decile = 0;
+      std::fprintf(stderr, "%s: %.*s...\n", tool.c_str(), static_cast<int>(stage.size()), stage.data());
+      return;
     }
-    if (decile == state->last_decile) return;
+    const int decile = static_cast<int>(fraction * 10.0);
+    if (fraction >= 1.0 || decile <= state->last_decile) return;
     state->last_decile = decile;
-    std::fprintf(stderr, "%s: %.*s %3d%%\n", tool.c_str(), static_cast<int>(stage.size()),
-                 stage.data(), static_cast<int>(fraction * 100.0 + 0.5));
+    std::fprintf(stderr, "%s: %.*s %d%%\n", tool.c_str(), static_cast<int>(stage.size()), stage.data(),
+                 10 * decile);
   };
 }
 

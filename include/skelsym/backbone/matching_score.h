@@ -4,6 +4,7 @@
 /// a penalty on skeleton segments that neither P nor any matched pair's path uses.
 
 #include <array>
+#include <string>
 #include <vector>
 
 #include <Eigen/Core>
@@ -28,6 +29,7 @@ struct SelfMatching {
   double J = 0.0;                         ///< J of the cleaned (involutive) matching
   double penalty = 0.0;                   ///< c_p
   double score = 0.0;                     ///< J − c_p
+  std::string solver;                     ///< the graph-matching solver that produced it
 };
 
 /// Turns a solver's permutation into a reflection: mutual pairs i ↔ j are kept; in longer
