@@ -34,7 +34,7 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"auto", "genetic", "exhaustive"}));
   app.add_option("--solver", solver, "graph matching: auto | fgm | spectral-ipfp | exact")->capture_default_str()
       ->check(CLI::IsMember({"auto", "fgm", "spectral-ipfp", "ipfp", "exact"}));
-  app.add_flag("--paper", paper, "the paper's reading: σ_b 0.04, no inner-branch contraction (unless given)");
+  app.add_flag("--paper", paper, "the paper's reading: σ_b 0.04, no stem relaxation (unless given)");
   app.add_flag("-q,--quiet", quiet, "print errors only");
   auto* af = app.add_option_group("Affinity", "node and edge affinities (SIS §4.1), unit-cube units");
   CLI::Option* sigma_b_flag = af->add_option("--sigma-b", opt.affinity.sigma_b, "σ_b joining-position tolerance (paper 0.04)")->capture_default_str();
@@ -62,6 +62,7 @@ int main(int argc, char** argv) {
       const BackboneOptions p = BackboneOptions::paper();
       if (sigma_b_flag->count() == 0) opt.affinity.sigma_b = p.affinity.sigma_b;
       if (contract_flag->count() == 0) opt.contract_inner_branches = p.contract_inner_branches;
+      opt.affinity.max_stem = p.affinity.max_stem;
     }
     opt.search = search == "genetic" ? SearchMode::Genetic
                  : search == "exhaustive" ? SearchMode::Exhaustive : SearchMode::Auto;

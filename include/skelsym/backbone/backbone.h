@@ -43,12 +43,11 @@ struct BackboneOptions {
   static BackboneOptions paper() { return {}; }
 
   /// The measured improvements over the paper (docs/backbone.md gives each one's effect):
-  /// σ_b = 0.06, inner branches shorter than 0.03 contracted, limbs of one sub-tree matchable
-  /// through a stem up to 0.08. What the tools use by default.
+  /// σ_b = 0.06 and limbs of one sub-tree matchable through a stem up to 0.08 (inner-branch
+  /// contraction measured to hurt, so off). What the tools use by default.
   static BackboneOptions recommended() {
     BackboneOptions o;
     o.affinity.sigma_b = 0.06;
-    o.contract_inner_branches = 0.03;
     o.affinity.max_stem = 0.08;
     return o;
   }
