@@ -6,7 +6,6 @@
 #include <numeric>
 
 #include "skelsym/core/exceptions.h"
-#include "skelsym/skeleton/key_graph.h"
 
 namespace skelsym {
 namespace {
@@ -45,7 +44,8 @@ EndNodeContext make_end_node_context(const SkeletonGraph& skeleton, const Affini
   if (!is_connected(skeleton)) throw InvalidInput("backbone detection needs a connected skeleton");
   EndNodeContext ctx;
   ctx.skeleton = &skeleton;
-  ctx.end_nodes = key_graph(skeleton).end_nodes;
+  ctx.key = key_graph(skeleton);
+  ctx.end_nodes = ctx.key.end_nodes;
   const int n = ctx.n();
   if (n < 2)
     throw InvalidInput("backbone detection needs at least 2 end nodes; the skeleton has " +

@@ -5,7 +5,6 @@
 
 #include "skelsym/core/exceptions.h"
 #include "skelsym/core/stopwatch.h"
-#include "skelsym/skeleton/key_graph.h"
 #include "skelsym/skeleton/prune.h"
 #include "skelsym/skeleton/skeleton_paths.h"
 
@@ -36,7 +35,7 @@ BackboneResult detect_backbone(const SkeletonGraph& input, const BackboneOptions
     result.contracted_branches = static_cast<double>(contract_short_inner_branches(g, co).contracted_branches.size());
   }
   const EndNodeContext ctx = make_end_node_context(g, options.affinity);
-  const KeyGraph kg = key_graph(g);
+  const KeyGraph& kg = ctx.key;
   if (kg.num_loops > 0)
     result.warnings.push_back("the skeleton has " + std::to_string(kg.num_loops) +
                               " loop(s); candidates use shortest paths (the method assumes a tree)");

@@ -5,7 +5,6 @@
 #include <map>
 #include <tuple>
 
-#include "skelsym/skeleton/key_graph.h"
 
 namespace skelsym {
 
@@ -49,10 +48,9 @@ double unused_segment_penalty(const EndNodeContext& ctx, const std::vector<int>&
   mark(path);
   for (const auto& pr : pairs)
     mark(shortest_path(g, ctx.end_nodes[static_cast<std::size_t>(pr[0])], ctx.end_nodes[static_cast<std::size_t>(pr[1])]));
-  const KeyGraph kg = key_graph(g);
   const double h = options.segment_length;
   double penalty = 0.0;
-  for (const Branch& b : kg.branches) {
+  for (const Branch& b : ctx.key.branches) {
     double unused = 0.0;
     for (std::size_t k = 1; k < b.nodes.size(); ++k)
       if (!used.count(std::minmax(b.nodes[k - 1], b.nodes[k])))

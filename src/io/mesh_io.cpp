@@ -534,6 +534,21 @@ bool colors_are_8bit(const MatX4d& C) {
   return true;
 }
 
+PerVertexAttributes per_vertex_attributes(const SurfaceMesh& mesh, const char* format,
+                                          std::vector<std::string>& warnings) {
+  PerVertexAttributes a;
+  a.N = per_vertex_attribute(mesh, true, warnings);
+  a.UV = per_vertex_attribute(mesh, false, warnings);
+  a.vc = mesh.has_vertex_colors();
+  a.fc = mesh.has_face_colors();
+  // 8-bit colours when exact (what most viewers expect), doubles otherwise (round trip).
+  a.vc8 = a.vc && colors_are_8bit(mesh.VC);
+  a.fc8 = a.fc && colors_are_8bit(mesh.FC);
+  if (!mesh.materials.empty())
+    warnings.push_back(std::string(format) + " has no materials; materials not written");
+  return a;
+}
+
 }  // namespace io_detail
 
 // ---------------------------------------------------------------------------------------------

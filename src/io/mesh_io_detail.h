@@ -158,6 +158,16 @@ std::vector<double> per_vertex_attribute(const SurfaceMesh& mesh, bool normals,
 /// True when every colour component is k/255 for an integer k (so 8-bit storage is exact).
 bool colors_are_8bit(const MatX4d& C);
 
+/// What a per-vertex format (OFF, PLY) can write of a mesh: per-vertex normals and UVs (empty
+/// when absent), whether colours are present and exact in 8 bits. Warns about what is lost
+/// (merged seams, materials).
+struct PerVertexAttributes {
+  std::vector<double> N, UV;
+  bool vc = false, fc = false, vc8 = false, fc8 = false;
+};
+PerVertexAttributes per_vertex_attributes(const SurfaceMesh& mesh, const char* format,
+                                          std::vector<std::string>& warnings);
+
 // ---------------------------------------------------------------------------------------------
 // Per-format entry points
 

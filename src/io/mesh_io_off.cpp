@@ -238,13 +238,10 @@ SurfaceMesh read_off(const std::string& path, const MeshReadOptions& options,
 
 std::string format_off(const SurfaceMesh& m, const MeshWriteOptions& o,
                        std::vector<std::string>& warnings) {
-  const std::vector<double> N = per_vertex_attribute(m, true, warnings);
-  const std::vector<double> UV = per_vertex_attribute(m, false, warnings);
-  const bool vc = m.has_vertex_colors();
-  const bool fc = m.has_face_colors();
-  const bool vc8 = vc && colors_are_8bit(m.VC);
-  const bool fc8 = fc && colors_are_8bit(m.FC);
-  if (!m.materials.empty()) warnings.push_back("OFF has no materials; materials not written");
+  const PerVertexAttributes a = per_vertex_attributes(m, "OFF", warnings);
+  const std::vector<double>& N = a.N;
+  const std::vector<double>& UV = a.UV;
+  const bool vc = a.vc, fc = a.fc, vc8 = a.vc8, fc8 = a.fc8;
 
   std::string out;
   out.reserve(static_cast<std::size_t>(m.num_vertices()) * 40 +

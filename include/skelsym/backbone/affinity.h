@@ -12,6 +12,7 @@
 #include <Eigen/Core>
 
 #include "skelsym/matching/graph_matching.h"
+#include "skelsym/skeleton/key_graph.h"
 #include "skelsym/skeleton/skeleton_graph.h"
 #include "skelsym/skeleton/skeleton_paths.h"
 
@@ -36,6 +37,7 @@ struct AffinityOptions {
 /// kNN graph. Built once per skeleton.
 struct EndNodeContext {
   const SkeletonGraph* skeleton = nullptr;  ///< the skeleton (must outlive the context)
+  KeyGraph key;                             ///< its key-node graph (branches, key nodes, loops)
   std::vector<int> end_nodes;               ///< #n skeleton node ids, ascending
   std::vector<int> index_of_node;           ///< #N index into end_nodes, or -1
   Eigen::MatrixXd geodesic;                 ///< #n by #n skeleton distances, unit-cube units
