@@ -1,5 +1,6 @@
 // Benchmark of backbone detection with the skeleton given, at the end-node counts of SIS
-// Table 1 (5, 8, 18, 32): genetic and exhaustive search side by side, medians of several runs.
+// Table 1 (5, 8, 18, 32): genetic and exhaustive search side by side, medians of several runs;
+// `auto` with the default thread count (all hardware threads) and with one.
 //
 //   skelsym-bench-backbone [--runs N]
 //
@@ -10,6 +11,7 @@
 #include <cstdlib>
 #include <random>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "skelsym/backbone/backbone.h"
@@ -79,22 +81,26 @@ int main(int argc, char** argv) {
     int pairs, forks;
     bool extra;
   };
-  std::printf("| end nodes | key nodes | C(K,2) | auto: search | auto: seconds | genetic: evaluations | genetic: seconds | exhaustive: seconds | GA = exhaustive optimum (of 10 seeds) |\n");
-  std::printf("|---|---|---|---|---|---|---|---|---|\n");
+  std::printf("| end nodes | key nodes | C(K,2) | auto: search | auto: seconds | auto, 1 thread: seconds | genetic: evaluations | genetic: seconds | exhaustive: seconds | GA = exhaustive optimum (of 10 seeds) |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|---|\n");
   for (const Size sz : {Size{1, 0, true}, Size{3, 0, false}, Size{4, 1, false}, Size{5, 2, false}}) {
     const SkeletonGraph g = stick_figure(sz.pairs, sz.forks, sz.extra, 7);
     const KeyGraph kg = key_graph(g);
     const int K = kg.num_key_nodes();
     BackboneOptions a = BackboneOptions::recommended();
+    BackboneOptions a1 = a;
+    a1.threads = 1;
     BackboneOptions ga = a;
     ga.search = SearchMode::Genetic;
     BackboneOptions ex = a;
     ex.search = SearchMode::Exhaustive;
-    std::vector<double> ta, tg, te;
-    BackboneResult ra, rg, re;
+    std::vector<double> ta, t1, tg, te;
+    BackboneResult ra, r1, rg, re;
     for (int r = 0; r < runs; ++r) {
       ra = detect_backbone(g, a);
       ta.push_back(ra.seconds.total);
+      r1 = detect_backbone(g, a1);
+      t1.push_back(r1.seconds.total);
       rg = detect_backbone(g, ga);
       tg.push_back(rg.seconds.total);
       re = detect_backbone(g, ex);
@@ -106,8 +112,12 @@ int main(int argc, char** argv) {
       s.genetic.seed = seed;
       if (detect_backbone(g, s).score >= re.score - 1e-12) ++optimal;
     }
-    std::printf("| %zu | %d | %d | %s | %.4f | %d | %.4f | %.4f | %d / 10 |\n", kg.end_nodes.size(), K,
-                K * (K - 1) / 2, ra.search.c_str(), median(ta), rg.candidates_evaluated, median(tg), median(te), optimal);
+    if (r1.path != ra.path || r1.score != ra.score) {
+      std::fprintf(stderr, "error: 1 thread and %d threads disagree\n", std::max(1, static_cast<int>(std::thread::hardware_concurrency())));
+      return 1;
+    }
+    std::printf("| %zu | %d | %d | %s | %.4f | %.4f | %d | %.4f | %.4f | %d / 10 |\n", kg.end_nodes.size(), K,
+                K * (K - 1) / 2, ra.search.c_str(), median(ta), median(t1), rg.candidates_evaluated, median(tg), median(te), optimal);
     std::fflush(stdout);
   }
   return 0;

@@ -54,6 +54,21 @@ EndNodeContext make_end_node_context(const SkeletonGraph& skeleton, const Affini
   ctx.index_of_node.assign(static_cast<std::size_t>(skeleton.num_nodes()), -1);
   for (int i = 0; i < n; ++i) ctx.index_of_node[static_cast<std::size_t>(ctx.end_nodes[static_cast<std::size_t>(i)])] = i;
   ctx.geodesic = key_node_distances(skeleton, ctx.end_nodes) * ctx.scale;
+  for (int i = 0; i < n; ++i)
+    ctx.end_node_parent.push_back(geodesic_distances(skeleton, ctx.end_nodes[static_cast<std::size_t>(i)]).parent);
+  {
+    const auto adj = adjacency_lists(skeleton);
+    ctx.adjacency_begin.assign(1, 0);
+    for (const auto& a : adj) {
+      ctx.adjacency.insert(ctx.adjacency.end(), a.begin(), a.end());
+      ctx.adjacency_begin.push_back(static_cast<int>(ctx.adjacency.size()));
+    }
+  }
+  for (const Branch& b : ctx.key.branches) {
+    std::vector<double> len;
+    for (std::size_t k = 1; k < b.nodes.size(); ++k) len.push_back(edge_length(skeleton, b.nodes[k - 1], b.nodes[k]) * ctx.scale);
+    ctx.branch_edge_length.push_back(std::move(len));
+  }
 
   // kNN graph: i ~ j when j is among i's k nearest by geodesic distance, or i among j's.
   const int k = std::min(n - 1, std::max(1, options.knn));
@@ -156,12 +171,21 @@ MatchingProblem matching_problem(const EndNodeContext& ctx, const Eigen::MatrixX
   const auto& E = ctx.knn_edges;
   const double NE = static_cast<double>(E.size());
   const Eigen::MatrixXd& l = ctx.geodesic;
-  for (const auto& e1 : E)
-    for (const auto& e2 : E)
-      for (int flip = 0; flip < 2; ++flip) {
-        const int i = e1[0], j = e1[1];
-        const int ip = flip ? e2[1] : e2[0], jp = flip ? e2[0] : e2[1];
-        if (!(K(i, ip) > 0.0) || !(K(j, jp) > 0.0)) continue;
+  // Every ordered pair (i', j') with {i', j'} a kNN edge and both node affinities non-zero, for
+  // each kNN edge (i, j): enumerated from the few allowed partners of i and j (K_p is sparse)
+  // instead of all edge pairs. Each W cell is produced once, so the order does not matter.
+  std::vector<char> is_edge(static_cast<std::size_t>(n) * n, 0);
+  for (const auto& e : E)
+    is_edge[static_cast<std::size_t>(e[0]) * n + e[1]] = is_edge[static_cast<std::size_t>(e[1]) * n + e[0]] = 1;
+  std::vector<std::vector<int>> partners(static_cast<std::size_t>(n));
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j)
+      if (K(i, j) > 0.0) partners[static_cast<std::size_t>(i)].push_back(j);
+  for (const auto& e1 : E) {
+    const int i = e1[0], j = e1[1];
+    for (const int ip : partners[static_cast<std::size_t>(i)])
+      for (const int jp : partners[static_cast<std::size_t>(j)]) {
+        if (!is_edge[static_cast<std::size_t>(ip) * n + jp]) continue;
         const double D = std::max(relative_difference(l(i, j), l(ip, jp)), relative_difference(l(i, jp), l(ip, j)));
         if (!(D < options.cutoff * options.sigma_d)) continue;
         const double ke = gauss(D, options.sigma_d) / NE;
@@ -169,6 +193,7 @@ MatchingProblem matching_problem(const EndNodeContext& ctx, const Eigen::MatrixX
         t.emplace_back(a, b, 0.5 * ke);
         t.emplace_back(b, a, 0.5 * ke);
       }
+  }
   p.W.resize(n * n, n * n);
   p.W.setFromTriplets(t.begin(), t.end());
   return p;

@@ -1,7 +1,10 @@
 #include "skelsym/backbone/backbone.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
+#include <exception>
+#include <thread>
 
 #include "skelsym/core/exceptions.h"
 #include "skelsym/core/stopwatch.h"
@@ -47,24 +50,65 @@ BackboneResult detect_backbone(const SkeletonGraph& input, const BackboneOptions
   const auto matcher = make_matcher(options.solver, mo);
   result.solver = matcher->name();
 
-  // Key-node geodesics (GA distances) and the candidate paths, computed once.
+  // Key-node geodesics (GA distances) and shortest-path trees, computed once; a candidate's path
+  // is read off its first key node's tree (the path shortest_path returns) when first needed.
   const Eigen::MatrixXd D = key_node_distances(g, key);
+  std::vector<std::vector<int>> key_parent;
+  for (int a = 0; a < K; ++a) key_parent.push_back(geodesic_distances(g, key[static_cast<std::size_t>(a)]).parent);
   std::vector<std::vector<int>> paths(static_cast<std::size_t>(K * K));
   auto path_of = [&](int a, int b) -> const std::vector<int>& {
     if (a > b) std::swap(a, b);
     auto& p = paths[static_cast<std::size_t>(a * K + b)];
-    if (p.empty()) p = shortest_path(g, key[static_cast<std::size_t>(a)], key[static_cast<std::size_t>(b)]);
+    if (p.empty()) {
+      const std::vector<int>& parent = key_parent[static_cast<std::size_t>(a)];
+      for (int v = key[static_cast<std::size_t>(b)]; v != -1; v = parent[static_cast<std::size_t>(v)]) p.push_back(v);
+      std::reverse(p.begin(), p.end());
+    }
     return p;
   };
   std::vector<SelfMatching> evaluated(static_cast<std::size_t>(K * K));
   result.seconds.prepare = total.seconds();
 
   Stopwatch clock;
-  const PathFitness fitness = [&](int a, int b) {
-    SelfMatching m = evaluate_backbone(ctx, path_of(a, b), *matcher, options);
-    const double s = m.score;
-    evaluated[static_cast<std::size_t>(std::min(a, b) * K + std::max(a, b))] = std::move(m);
-    return s;
+  // A batch of candidates is evaluated by up to `threads` workers taking the next candidate in
+  // turn; each writes only its candidate's slots (of `paths`, `evaluated`, `fit`), so the
+  // values, and everything the search does with them, do not depend on the thread timing.
+  const int threads = options.threads > 0 ? options.threads
+                                          : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+  const PathFitness fitness = [&](const std::vector<std::array<int, 2>>& batch) {
+    std::vector<double> fit(batch.size(), 0.0);
+    std::vector<std::exception_ptr> error(batch.size());
+    auto score_one = [&](std::size_t k) {
+      try {
+        const int a = std::min(batch[k][0], batch[k][1]), b = std::max(batch[k][0], batch[k][1]);
+        SelfMatching m = evaluate_backbone(ctx, path_of(a, b), *matcher, options);
+        fit[k] = m.score;
+        evaluated[static_cast<std::size_t>(a * K + b)] = std::move(m);
+      } catch (...) {
+        error[k] = std::current_exception();
+      }
+    };
+    if (batch.empty()) return fit;
+    // The first candidate is scored here alone; workers are started only when the rest of the
+    // batch would take longer than starting them costs (on a loaded machine a new thread may
+    // wait milliseconds for a core). Only the timing depends on this, never the values.
+    Stopwatch first;
+    score_one(0);
+    const double rest = first.seconds() * static_cast<double>(batch.size() - 1);
+    const int workers = threads > 1 && rest > 2e-3
+                            ? static_cast<int>(std::min<std::size_t>(static_cast<std::size_t>(threads), batch.size() - 1))
+                            : 1;
+    std::atomic<std::size_t> next{1};
+    auto work = [&]() {
+      for (std::size_t k = next++; k < batch.size(); k = next++) score_one(k);
+    };
+    std::vector<std::thread> pool;
+    for (int t = 1; t < workers; ++t) pool.emplace_back(work);
+    work();
+    for (auto& t : pool) t.join();
+    for (const auto& e : error)
+      if (e) std::rethrow_exception(e);  // the first failing candidate, in batch order
+    return fit;
   };
   const long long all = static_cast<long long>(K) * (K - 1) / 2;
   const bool exhaustive = options.search == SearchMode::Exhaustive ||

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <map>
 #include <random>
+#include <set>
+#include <string>
 
 #include "skelsym/core/exceptions.h"
 
@@ -29,16 +31,36 @@ int draw(std::mt19937_64& rng, const std::vector<double>& w) {
   return -1;
 }
 
+// Memoized fitness with deferred evaluation: request() registers a candidate, flush() evaluates
+// all pending ones in one batch. seen() counts pending candidates, so the search draws exactly the
+// candidates it would draw with immediate evaluation (fitness values are only read after a
+// flush: at the next generation's selection and in the hill climb).
 class Evaluator {
  public:
   explicit Evaluator(const PathFitness& f) : f_(f) {}
-  PathCandidate operator()(int a, int b) {
+  PathCandidate request(int a, int b) {
     if (a > b) std::swap(a, b);
-    auto it = cache_.find({a, b});
-    if (it == cache_.end()) it = cache_.emplace(std::make_pair(a, b), f_(a, b)).first;
-    return {a, b, it->second};
+    if (!cache_.count({a, b}) && pending_set_.insert({a, b}).second) pending_.push_back({a, b});
+    return {a, b, 0.0};
   }
-  [[nodiscard]] bool seen(int a, int b) const { return cache_.count(std::minmax(a, b)) > 0; }
+  void flush() {
+    if (pending_.empty()) return;
+    const std::vector<double> fit = f_(pending_);
+    if (fit.size() != pending_.size())
+      throw InvalidInput("path fitness returned " + std::to_string(fit.size()) + " values for " +
+                         std::to_string(pending_.size()) + " candidates");
+    for (std::size_t k = 0; k < pending_.size(); ++k) cache_[{pending_[k][0], pending_[k][1]}] = fit[k];
+    pending_.clear();
+    pending_set_.clear();
+  }
+  [[nodiscard]] double fitness(int a, int b) const { return cache_.at(std::minmax(a, b)); }
+  void refresh(std::vector<PathCandidate>& pop) const {
+    for (auto& c : pop) c.fitness = fitness(c.a, c.b);
+  }
+  [[nodiscard]] bool seen(int a, int b) const {
+    const auto key = std::minmax(a, b);
+    return cache_.count(key) > 0 || pending_set_.count(key) > 0;
+  }
   [[nodiscard]] SearchResult ranked() const {
     SearchResult r;
     for (const auto& [key, fit] : cache_) r.ranked.push_back({key.first, key.second, fit});
@@ -52,6 +74,8 @@ class Evaluator {
  private:
   const PathFitness& f_;
   std::map<std::pair<int, int>, double> cache_;
+  std::vector<std::array<int, 2>> pending_;
+  std::set<std::pair<int, int>> pending_set_;
 };
 
 }  // namespace
@@ -59,7 +83,8 @@ class Evaluator {
 SearchResult exhaustive_search(int num_key_nodes, const PathFitness& fitness) {
   Evaluator eval(fitness);
   for (int a = 0; a < num_key_nodes; ++a)
-    for (int b = a + 1; b < num_key_nodes; ++b) eval(a, b);
+    for (int b = a + 1; b < num_key_nodes; ++b) eval.request(a, b);
+  eval.flush();
   return eval.ranked();
 }
 
@@ -92,12 +117,14 @@ SearchResult genetic_search(const Eigen::MatrixXd& distance, const PathFitness& 
     for (int c = 0; c < K; ++c) w[static_cast<std::size_t>(c)] = c == a ? 0.0 : distance(a, c);
     const int b = draw(rng, w);
     if (b < 0 || contains(into, a, b) || (novel_only && eval.seen(a, b))) return false;
-    into.push_back(eval(a, b));
+    into.push_back(eval.request(a, b));
     return true;
   };
   std::vector<PathCandidate> pop;
   const int s = std::max(2, options.population);
   for (int tries = 0; static_cast<int>(pop.size()) < s && tries < 50 * s; ++tries) random_path(pop, false);
+  eval.flush();
+  eval.refresh(pop);
 
   const int keep = std::max(1, static_cast<int>(std::lround(options.survivors * s)));
   SearchResult result;
@@ -124,7 +151,7 @@ SearchResult genetic_search(const Eigen::MatrixXd& distance, const PathFitness& 
         for (const auto& [x, y] : {std::make_pair(c1a, c1b), std::make_pair(c2a, c2b)})
           if (x != y && !contains(pop, x, y) && (!eval.seen(x, y) || tries > 40 * s) &&
               static_cast<int>(pop.size()) < s)
-            pop.push_back(eval(x, y));
+            pop.push_back(eval.request(x, y));
       } else {
         // Mutation: replace one end by a key node off the path, nearer ones likelier.
         const bool first = uniform01(rng) < 0.5;
@@ -139,9 +166,11 @@ SearchResult genetic_search(const Eigen::MatrixXd& distance, const PathFitness& 
         // Offspring already evaluated add nothing: redraw while tries remain, so that every
         // generation explores new paths (the population otherwise collapses onto its elite).
         if (c < 0 || contains(pop, kept, c) || (eval.seen(kept, c) && tries <= 40 * s)) continue;
-        pop.push_back(eval(kept, c));
+        pop.push_back(eval.request(kept, c));
       }
     }
+    eval.flush();
+    eval.refresh(pop);
     result.generations = gen + 1;
   }
   if (options.polish) {
@@ -153,8 +182,15 @@ SearchResult genetic_search(const Eigen::MatrixXd& distance, const PathFitness& 
       for (int end = 0; end < 2; ++end)
         for (int c = 0; c < K; ++c) {
           const int kept = end == 0 ? best.b : best.a;
+          if (c != kept) eval.request(kept, c);
+        }
+      eval.flush();
+      for (int end = 0; end < 2; ++end)
+        for (int c = 0; c < K; ++c) {
+          const int kept = end == 0 ? best.b : best.a;
           if (c == kept) continue;
-          const PathCandidate cand = eval(kept, c);
+          const auto [lo, hi] = std::minmax(kept, c);
+          const PathCandidate cand{lo, hi, eval.fitness(lo, hi)};
           if (cand.fitness > step.fitness) step = cand;
         }
       if (step.fitness > best.fitness) best = step, improved = true;

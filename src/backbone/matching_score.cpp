@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <map>
 #include <tuple>
 
 
@@ -40,21 +39,30 @@ std::vector<std::array<int, 2>> involutive_pairs(const std::vector<int>& assignm
 double unused_segment_penalty(const EndNodeContext& ctx, const std::vector<int>& path,
                               const std::vector<std::array<int, 2>>& pairs,
                               const ScoreOptions& options) {
-  const SkeletonGraph& g = *ctx.skeleton;
-  std::map<std::pair<int, int>, char> used;
-  auto mark = [&](const std::vector<int>& p) {
-    for (std::size_t k = 1; k < p.size(); ++k) used[std::minmax(p[k - 1], p[k])] = 1;
+  // Used edges are marked in both directions' slots of the context's adjacency; the pairs' paths
+  // are walked up the end nodes' shortest-path trees (the paths shortest_path would return).
+  std::vector<char> used(ctx.adjacency.size(), 0);
+  auto mark = [&](int u, int v) {
+    const int s = ctx.edge_slot(u, v), t = ctx.edge_slot(v, u);
+    if (s >= 0) used[static_cast<std::size_t>(s)] = 1;
+    if (t >= 0) used[static_cast<std::size_t>(t)] = 1;
   };
-  mark(path);
-  for (const auto& pr : pairs)
-    mark(shortest_path(g, ctx.end_nodes[static_cast<std::size_t>(pr[0])], ctx.end_nodes[static_cast<std::size_t>(pr[1])]));
+  for (std::size_t k = 1; k < path.size(); ++k) mark(path[k - 1], path[k]);
+  for (const auto& pr : pairs) {
+    const std::vector<int>& parent = ctx.end_node_parent[static_cast<std::size_t>(pr[0])];
+    for (int v = ctx.end_nodes[static_cast<std::size_t>(pr[1])]; parent[static_cast<std::size_t>(v)] != -1; v = parent[static_cast<std::size_t>(v)])
+      mark(v, parent[static_cast<std::size_t>(v)]);
+  }
   const double h = options.segment_length;
   double penalty = 0.0;
-  for (const Branch& b : ctx.key.branches) {
+  for (std::size_t bi = 0; bi < ctx.key.branches.size(); ++bi) {
+    const Branch& b = ctx.key.branches[bi];
+    const std::vector<double>& len = ctx.branch_edge_length[bi];
     double unused = 0.0;
-    for (std::size_t k = 1; k < b.nodes.size(); ++k)
-      if (!used.count(std::minmax(b.nodes[k - 1], b.nodes[k])))
-        unused += edge_length(g, b.nodes[k - 1], b.nodes[k]) * ctx.scale;
+    for (std::size_t k = 1; k < b.nodes.size(); ++k) {
+      const int s = ctx.edge_slot(b.nodes[k - 1], b.nodes[k]);
+      if (s < 0 || !used[static_cast<std::size_t>(s)]) unused += len[k - 1];
+    }
     if (unused <= 0.0) continue;
     const double pieces = std::floor(unused / h);
     const double rest = unused - pieces * h;

@@ -26,6 +26,8 @@ CompactProblem compact(const MatchingProblem& problem) {
     throw InvalidInput("graph matching: W is " + std::to_string(W.rows()) + " by " +
                        std::to_string(W.cols()) + ", expected n² by n² = " + std::to_string(nn) +
                        " by " + std::to_string(nn));
+  // One pass over the non-zeros: values, scale, and the diagonal (the node affinities).
+  std::vector<double> diag(static_cast<std::size_t>(nn), 0.0);
   double scale = 0.0;
   for (int k = 0; k < W.outerSize(); ++k)
     for (Eigen::SparseMatrix<double>::InnerIterator it(W, k); it; ++it) {
@@ -35,15 +37,33 @@ CompactProblem compact(const MatchingProblem& problem) {
                            std::to_string(it.col()) + ") = " + std::to_string(v) +
                            " (affinities must be finite and non-negative)");
       scale = std::max(scale, v);
+      if (it.row() == it.col()) diag[static_cast<std::size_t>(k)] = v;
     }
-  const double sym_tol = 1e-9 * scale;
-  for (int k = 0; k < W.outerSize(); ++k)
-    for (Eigen::SparseMatrix<double>::InnerIterator it(W, k); it; ++it) {
-      if (it.row() == it.col()) continue;
-      if (std::abs(W.coeff(it.col(), it.row()) - it.value()) > sym_tol)
-        throw InvalidInput("graph matching: W is not symmetric at (" + std::to_string(it.row()) +
-                           ", " + std::to_string(it.col()) + ") (store K_e/2 in both halves)");
+  // Symmetry: column k of W against column k of Wᵀ (row k of W), merged in index order.
+  {
+    const double sym_tol = 1e-9 * scale;
+    const Eigen::SparseMatrix<double> Wt = W.transpose();
+    for (int k = 0; k < W.outerSize(); ++k) {
+      Eigen::SparseMatrix<double>::InnerIterator x(W, k), y(Wt, k);
+      while (x || y) {
+        long long r;
+        double vx = 0.0, vy = 0.0;
+        if (x && (!y || x.index() <= y.index())) {
+          r = x.index();
+          vx = x.value();
+          if (y && y.index() == r) vy = y.value(), ++y;
+          ++x;
+        } else {
+          r = y.index();
+          vy = y.value();
+          ++y;
+        }
+        if (std::abs(vx - vy) > sym_tol)
+          throw InvalidInput("graph matching: W is not symmetric at (" + std::to_string(r) +
+                             ", " + std::to_string(k) + ") (store K_e/2 in both halves)");
+      }
     }
+  }
 
   CompactProblem cp;
   cp.n = n;
@@ -52,7 +72,7 @@ CompactProblem compact(const MatchingProblem& problem) {
   for (int i = 0; i < n; ++i) {
     for (int j = 0; j < n; ++j) {
       const int a = MatchingProblem::index(n, i, j);
-      const double d = W.coeff(a, a);
+      const double d = diag[static_cast<std::size_t>(a)];
       if (d > 0.0) {
         cp.id[a] = cp.m++;
         cp.row.push_back(i);
@@ -67,27 +87,20 @@ CompactProblem compact(const MatchingProblem& problem) {
   }
 
   // Pairwise terms; entries touching a forbidden assignment or pairing two assignments that
-  // share a row or a column can never be active in a permutation, so they are dropped.
-  std::vector<std::vector<std::pair<int, double>>> lists(static_cast<std::size_t>(cp.m));
-  for (int k = 0; k < W.outerSize(); ++k)
-    for (Eigen::SparseMatrix<double>::InnerIterator it(W, k); it; ++it) {
-      const int ra = static_cast<int>(it.row());
-      const int cb = static_cast<int>(it.col());
-      if (ra == cb || it.value() <= 0.0) continue;
-      const int a = cp.id[ra];
-      const int b = cp.id[cb];
-      if (a < 0 || b < 0 || cp.row[a] == cp.row[b] || cp.col[a] == cp.col[b]) continue;
-      lists[a].emplace_back(b, it.value());
-    }
+  // share a row or a column can never be active in a permutation, so they are dropped. Column
+  // k of W lists W(r, k) = W(k, r) (symmetric, checked above) by increasing r, i.e. the terms of
+  // assignment id[k] by increasing compact id: the CSR rows come out in order.
   cp.adj_begin.assign(static_cast<std::size_t>(cp.m) + 1, 0);
-  for (int a = 0; a < cp.m; ++a) {
-    auto& l = lists[a];
-    std::sort(l.begin(), l.end());
-    cp.adj_begin[a + 1] = cp.adj_begin[a] + static_cast<int>(l.size());
-    for (const auto& [b, w] : l) {
+  for (int k = 0; k < W.outerSize(); ++k) {
+    const int a = cp.id[static_cast<std::size_t>(k)];
+    if (a < 0) continue;
+    for (Eigen::SparseMatrix<double>::InnerIterator it(W, k); it; ++it) {
+      const int b = cp.id[static_cast<std::size_t>(it.index())];
+      if (b < 0 || it.value() <= 0.0 || cp.row[a] == cp.row[b] || cp.col[a] == cp.col[b]) continue;
       cp.adj.push_back(b);
-      cp.adj_w.push_back(w);
+      cp.adj_w.push_back(it.value());
     }
+    cp.adj_begin[a + 1] = static_cast<int>(cp.adj.size());
   }
 
   // Components: rows 0..n-1, columns n..2n-1.
@@ -163,36 +176,120 @@ double objective_of(const CompactProblem& cp, const std::vector<int>& ids,
   return J;
 }
 
+CompactLap::CompactLap(const CompactProblem& cp) : cp_(cp) {
+  const auto n = static_cast<std::size_t>(cp.n);
+  v_.resize(n);
+  d_.resize(n);
+  row_of_col_.resize(n);
+  pred_.resize(n);
+  opt_of_row_.resize(n);
+  state_.resize(n);
+  todo_.reserve(n);
+  ready_.reserve(n);
+}
+
 void CompactLap::solve(const std::vector<double>& score, std::vector<int>& ids) {
-  ids.assign(static_cast<std::size_t>(cp_.n), -1);
-  for (const auto& comp : cp_.components) {
-    const int k = static_cast<int>(comp.rows.size());
-    if (k == 1) {
-      ids[comp.rows[0]] = cp_.id[MatchingProblem::index(cp_.n, comp.rows[0], comp.cols[0])];
+  // Minimizes Σ cost, cost = −score, over perfect matchings on the allowed assignments. Column
+  // potentials v keep the reduced costs cost(i, j) − v_j − u_i ≥ 0, u_i = cost of row i's
+  // assignment − v of its column (JV's implicit row potentials), so each augmentation is a
+  // Dijkstra from a free row over the allowed entries only.
+  const int n = cp_.n;
+  ids.assign(static_cast<std::size_t>(n), -1);
+  if (!warm_) {
+    std::fill(v_.begin(), v_.end(), 0.0);
+    std::fill(row_of_col_.begin(), row_of_col_.end(), -1);
+    std::fill(opt_of_row_.begin(), opt_of_row_.end(), -1);
+    std::fill(state_.begin(), state_.end(), 0);
+  } else {
+    // Warm start from the previous call (the ascent's scores change a little per iteration):
+    // with the previous column potentials v, a row keeps its previous column when that column
+    // is still its cheapest in reduced cost (u_i = min_j cost − v_j then makes the kept pairs
+    // tight and every reduced cost non-negative: dual feasible); the others are augmented.
+    for (int i = 0; i < n; ++i) {
+      const int a0 = opt_of_row_[i];
+      if (a0 < 0) continue;
+      const double c0 = -score[a0] - v_[cp_.col[a0]];
+      bool keep = true;
+      for (const int a : cp_.row_opts[static_cast<std::size_t>(i)])
+        if (-score[a] - v_[cp_.col[a]] < c0) {
+          keep = false;
+          break;
+        }
+      if (!keep) {
+        row_of_col_[cp_.col[a0]] = -1;
+        opt_of_row_[i] = -1;
+      }
+    }
+  }
+  warm_ = true;
+  for (int f = 0; f < n; ++f) {
+    if (opt_of_row_[f] >= 0) continue;
+    const auto& opts = cp_.row_opts[static_cast<std::size_t>(f)];
+    if (opts.size() == 1 && row_of_col_[cp_.col[opts[0]]] < 0) {
+      // A row with one option whose column is free: nothing to search (reduced costs of the
+      // other rows are untouched; v of the column stays).
+      const int j = cp_.col[opts[0]];
+      row_of_col_[j] = f;
+      opt_of_row_[f] = opts[0];
       continue;
     }
-    double hi = 0.0, lo = 0.0;
-    bool first = true;
-    for (const int i : comp.rows)
-      for (const int a : cp_.row_opts[i]) {
-        hi = first ? score[a] : std::max(hi, score[a]);
-        lo = first ? score[a] : std::min(lo, score[a]);
-        first = false;
+    todo_.clear();
+    ready_.clear();
+    for (const int a : opts) {
+      const int j = cp_.col[a];
+      d_[j] = -score[a] - v_[j];
+      pred_[j] = f;
+      state_[j] = 1;
+      todo_.push_back(j);
+    }
+    int end = -1;
+    double mu = 0.0;
+    while (!todo_.empty()) {
+      // Closest reached column (ties: the first reached).
+      std::size_t best = 0;
+      double dmin = d_[todo_[0]];
+      for (std::size_t t = 1; t < todo_.size(); ++t)
+        if (d_[todo_[t]] < dmin) dmin = d_[todo_[t]], best = t;
+      const int j = todo_[best];
+      mu = dmin;
+      if (row_of_col_[j] < 0) {
+        end = j;
+        break;
       }
-    // Forbidden cells cost more than k allowed cells can win back (see hungarian.cpp).
-    const double forbidden = (hi - lo) * (k + 2) + 1.0;
-    cost_.assign(static_cast<std::size_t>(k) * k, forbidden);
-    for (int r = 0; r < k; ++r)
-      for (const int a : cp_.row_opts[comp.rows[r]]) {
-        const int cc = static_cast<int>(
-            std::lower_bound(comp.cols.begin(), comp.cols.end(), cp_.col[a]) - comp.cols.begin());
-        cost_[static_cast<std::size_t>(r) * k + cc] = hi - score[a];
+      todo_[best] = todo_.back();
+      todo_.pop_back();
+      state_[j] = 2;
+      ready_.push_back(j);
+      const int i = row_of_col_[j];
+      const double h = -score[opt_of_row_[i]] - v_[j] - mu;
+      for (const int a : cp_.row_opts[static_cast<std::size_t>(i)]) {
+        const int k = cp_.col[a];
+        if (state_[k] == 2) continue;
+        const double dk = -score[a] - v_[k] - h;
+        if (state_[k] == 0 || dk < d_[k]) {
+          if (state_[k] == 0) todo_.push_back(k);
+          state_[k] = 1;
+          d_[k] = dk;
+          pred_[k] = i;
+        }
       }
-    out_.assign(static_cast<std::size_t>(k), -1);
-    lap_min(k, k, cost_.data(), out_.data(), ws_);
-    for (int r = 0; r < k; ++r)
-      ids[comp.rows[r]] = cp_.id[MatchingProblem::index(cp_.n, comp.rows[r], comp.cols[out_[r]])];
+    }
+    for (const int j : todo_) state_[j] = 0;
+    for (const int j : ready_) {
+      state_[j] = 0;
+      if (end >= 0) v_[j] += d_[j] - mu;
+    }
+    if (end < 0) continue;  // no augmenting path: the row stays unassigned (compact() reports it)
+    for (int j = end;;) {
+      const int i = pred_[j];
+      row_of_col_[j] = i;
+      const int prev = opt_of_row_[i] >= 0 ? cp_.col[opt_of_row_[i]] : -1;
+      opt_of_row_[i] = cp_.id[MatchingProblem::index(n, i, j)];
+      if (i == f) break;
+      j = prev;
+    }
   }
+  for (int i = 0; i < n; ++i) ids[i] = opt_of_row_[i];
 }
 
 std::vector<int> to_assignment(const CompactProblem& cp, const std::vector<int>& ids) {

@@ -43,7 +43,7 @@ class Matcher final : public GraphMatcher {
   MatcherKind resolve(int n) const {
     if (kind_ != MatcherKind::Auto) return kind_;
     // Measured (docs/matching.md): FGM reached the exact optimum on every benchmark problem;
-    // spectral+IPFP is 4-5x faster but missed it by up to 9% on a few.
+    // spectral+IPFP is 2-3x faster but missed it by up to 9% on a few.
     return n <= options_.exact_max_nodes ? MatcherKind::Exact : MatcherKind::Fgm;
   }
 
@@ -67,11 +67,14 @@ double matching_objective(const MatchingProblem& problem, const std::vector<int>
       throw InvalidInput("matching_objective: assignment is not a permutation of 0..n-1");
     seen[j] = 1;
   }
+  // Σ of W over the selected rows and columns: the n selected columns are scanned once instead
+  // of n² lookups.
+  std::vector<char> selected(static_cast<std::size_t>(nn), 0);
+  for (int i = 0; i < n; ++i) selected[static_cast<std::size_t>(MatchingProblem::index(n, i, assignment[i]))] = 1;
   double J = 0.0;
   for (int i = 0; i < n; ++i)
-    for (int k = 0; k < n; ++k)
-      J += problem.W.coeff(MatchingProblem::index(n, i, assignment[i]),
-                           MatchingProblem::index(n, k, assignment[k]));
+    for (Eigen::SparseMatrix<double>::InnerIterator it(problem.W, MatchingProblem::index(n, i, assignment[i])); it; ++it)
+      if (selected[static_cast<std::size_t>(it.index())]) J += it.value();
   return J;
 }
 

@@ -49,13 +49,33 @@ std::vector<double> uniform_doubly_stochastic(const CompactProblem& cp) {
   return x;
 }
 
+namespace {
+
+bool is_involution(const CompactProblem& cp, const std::vector<int>& ids) {
+  for (int i = 0; i < cp.n; ++i) {
+    const int j = cp.col[ids[i]];
+    if (cp.col[ids[j]] != i) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+bool improves(const CompactProblem& cp, double J, const std::vector<int>& ids, const AscentOutcome& best) {
+  if (best.ids.empty()) return true;
+  const double tol = 1e-12 * std::max(1.0, std::abs(best.objective));
+  if (J > best.objective + tol) return true;
+  if (J < best.objective - tol) return false;
+  return is_involution(cp, ids) && !is_involution(cp, best.ids);
+}
+
 void ascend(const CompactProblem& cp, double mu, const std::vector<double>& d,
             std::vector<double>& x, int max_iterations, double tolerance, CompactLap& lap,
             AscentOutcome& best) {
   const int m = cp.m;
-  std::vector<double> Qx, Qb, g(static_cast<std::size_t>(m)), b(static_cast<std::size_t>(m));
+  std::vector<double> Qx, Qb(static_cast<std::size_t>(m)), g(static_cast<std::size_t>(m)),
+      b(static_cast<std::size_t>(m));
   std::vector<int> ids;
-  std::vector<char> mark(static_cast<std::size_t>(m), 0);
   auto apply_Q = [&](const std::vector<double>& v, std::vector<double>& out) {
     multiply_edges(cp, v, out);
     if (mu != 0.0)
@@ -68,17 +88,29 @@ void ascend(const CompactProblem& cp, double mu, const std::vector<double>& d,
     ++best.iterations;
     for (int a = 0; a < m; ++a) g[a] = cp.kp[a] + 2.0 * Qx[a];  // ∇f
     lap.solve(g, ids);
-    const double J = objective_of(cp, ids, mark);
-    if (J > best.objective) {
+    std::fill(b.begin(), b.end(), 0.0);
+    for (const int a : ids) b[a] = 1.0;
+    // b is a permutation: Qb = W₀b is scattered from its n entries (W₀ symmetric) in O(n·deg)
+    // instead of a full product, and J(b) = Σ kp + bᵀW₀b falls out of it.
+    std::fill(Qb.begin(), Qb.end(), 0.0);
+    for (const int a : ids)
+      for (int e = cp.adj_begin[a]; e < cp.adj_begin[a + 1]; ++e) Qb[cp.adj[e]] += cp.adj_w[e];
+    double J = 0.0, gb = 0.0;
+    for (const int a : ids) {
+      J += cp.kp[a] + Qb[a];
+      gb += g[a];
+    }
+    if (improves(cp, J, ids, best)) {
       best.objective = J;
       best.ids = ids;
     }
-    std::fill(b.begin(), b.end(), 0.0);
-    for (const int a : ids) b[a] = 1.0;
-    apply_Q(b, Qb);
+    if (mu != 0.0)
+      for (const int a : ids) Qb[a] += mu * d[a];
+    double bQb = 0.0;
+    for (const int a : ids) bQb += Qb[a];
     // f(x + t(b − x)) = f + t·lin + t²·quad; lin = ∇fᵀ(b − x) ≥ 0 is the Frank-Wolfe gap.
-    const double xQb = dot(x, Qb), xQx = dot(x, Qx), bQb = dot(b, Qb);
-    const double lin = dot(g, b) - dot(g, x);
+    const double xQb = dot(x, Qb), xQx = dot(x, Qx);
+    const double lin = gb - dot(g, x);
     const double quad = bQb - 2.0 * xQb + xQx;
     if (lin <= tolerance * std::max(1.0, std::abs(f))) {
       best.converged = true;
@@ -112,7 +144,7 @@ MatchingResult solve_spectral_ipfp(const CompactProblem& cp, const MatcherOption
                                options.tolerance, lap);
   const int iterations = o.iterations + u.iterations;
   const bool converged = o.converged && u.converged;
-  if (u.objective > o.objective) o = u;
+  if (improves(cp, u.objective, u.ids, o)) o = u;
   MatchingResult r;
   r.assignment = to_assignment(cp, o.ids);
   r.objective = o.objective;

@@ -142,3 +142,47 @@ TEST_CASE("the genetic search is deterministic and reaches the exhaustive optimu
   INFO(agree << " of " << total);
   CHECK(agree >= 0.95 * total);
 }
+
+TEST_CASE("detection does not depend on the number of threads", "[backbone][genetic]") {
+  // Candidates are scored in batches by worker threads; the search and its result must be the
+  // same, bit for bit, whatever the thread count and timing.
+  for (std::uint32_t seed : {3u, 8u}) {
+    std::mt19937 rng(seed);
+    SkeletonGraph g = make_graph({Vec3(0.5, 0.5, 0.5)}, {});
+    std::vector<int> junctions{0};
+    for (int b = 0; b < 16; ++b) {
+      const int from = junctions[rng() % junctions.size()];
+      const Vec3 dir(static_cast<double>(rng() % 200) - 100.0, static_cast<double>(rng() % 200) - 100.0, 10.0);
+      const int tip = add_chain(g, from, dir, 0.01, 3 + static_cast<int>(rng() % 10));
+      if (rng() % 2) junctions.push_back(tip - static_cast<int>(rng() % 2));
+    }
+    g.normalization.scale = 1.0;
+    for (const SearchMode mode : {SearchMode::Genetic, SearchMode::Exhaustive}) {
+      BackboneOptions o = BackboneOptions::recommended();
+      o.search = mode;
+      o.genetic.seed = seed;
+      o.threads = 1;
+      const BackboneResult one = detect_backbone(g, o);
+      for (const int threads : {2, 3}) {
+        o.threads = threads;
+        const BackboneResult many = detect_backbone(g, o);
+        INFO("seed " << seed << ", " << one.search << ", " << threads << " threads");
+        CHECK(many.path == one.path);
+        CHECK(many.score == one.score);  // exact equality: same arithmetic
+        CHECK(many.J == one.J);
+        CHECK(many.candidates_evaluated == one.candidates_evaluated);
+        REQUIRE(many.pairs.size() == one.pairs.size());
+        for (std::size_t k = 0; k < one.pairs.size(); ++k) {
+          CHECK(many.pairs[k].a_node == one.pairs[k].a_node);
+          CHECK(many.pairs[k].b_node == one.pairs[k].b_node);
+          CHECK(many.pairs[k].affinity == one.pairs[k].affinity);
+        }
+        REQUIRE(many.top.size() == one.top.size());
+        for (std::size_t k = 0; k < one.top.size(); ++k) {
+          CHECK(many.top[k].path == one.top[k].path);
+          CHECK(many.top[k].score == one.top[k].score);
+        }
+      }
+    }
+  }
+}

@@ -316,6 +316,35 @@ TEST_CASE("Auto uses exact search up to exact_max_nodes", "[matching]") {
   CHECK(m->solve(random_problem(rng, 13)).solver == "fgm");
 }
 
+TEST_CASE("without edge terms every solver finds the optimal linear assignment", "[matching]") {
+  // W diagonal only: J is linear and the optimum is a LAP over the allowed assignments, which
+  // the dense Hungarian (max_weight_assignment) solves independently of the solvers' sparse one.
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u01(0.0, 1.0);
+  for (const int n : {3, 7, 12, 20, 31}) {
+    for (int rep = 0; rep < 10; ++rep) {
+      Eigen::MatrixXd C = Eigen::MatrixXd::Constant(n, n, -std::numeric_limits<double>::infinity());
+      std::vector<Eigen::Triplet<double>> t;
+      for (int i = 0; i < n; ++i)
+        for (int j = 0; j < n; ++j)
+          if (i == j || u01(rng) < 4.0 / n) {
+            C(i, j) = 1.0 - u01(rng);  // (0, 1]
+            t.emplace_back(MatchingProblem::index(n, i, j), MatchingProblem::index(n, i, j), C(i, j));
+          }
+      MatchingProblem p;
+      p.n = n;
+      p.W.resize(n * n, n * n);
+      p.W.setFromTriplets(t.begin(), t.end());
+      const double best = max_weight_assignment(C).value;
+      for (const MatcherKind kind : {MatcherKind::Fgm, MatcherKind::SpectralIpfp}) {
+        const MatchingResult r = make_matcher(kind)->solve(p);
+        require_valid(p, r);
+        CHECK(r.objective == Approx(best).epsilon(1e-12));
+      }
+    }
+  }
+}
+
 TEST_CASE("max_weight_assignment equals brute force", "[matching]") {
   std::mt19937 rng(42);
   std::uniform_real_distribution<double> u(-1.0, 2.0);

@@ -45,7 +45,20 @@ struct EndNodeContext {
   Eigen::VectorXd sdf;                      ///< #n mean SDF per end node, unit-cube units (NaN unknown)
   double gamma = 0.0;                       ///< γ: mean |sdf_i − sdf_j| over end-node pairs
   double scale = 1.0;                       ///< input → unit-cube length factor
+  // Precomputed for the per-candidate score, so that no candidate searches the skeleton:
+  /// #n by #N: ShortestPathTree::parent from each end node (the path end_nodes[i] → v is v,
+  /// parent[v], ..., end_nodes[i]; the same path as shortest_path(skeleton, end_nodes[i], v)).
+  std::vector<std::vector<int>> end_node_parent;
+  std::vector<int> adjacency_begin;         ///< #N+1: CSR of the skeleton's sorted adjacency lists
+  std::vector<int> adjacency;               ///< 2·#edges neighbour ids
+  std::vector<std::vector<double>> branch_edge_length;  ///< per key-graph branch, its edges' lengths, unit-cube units
   [[nodiscard]] int n() const { return static_cast<int>(end_nodes.size()); }
+  /// Slot of the edge {u, v} in `adjacency` (from u's side), or -1.
+  [[nodiscard]] int edge_slot(int u, int v) const {
+    for (int s = adjacency_begin[static_cast<std::size_t>(u)]; s < adjacency_begin[static_cast<std::size_t>(u) + 1]; ++s)
+      if (adjacency[static_cast<std::size_t>(s)] == v) return s;
+    return -1;
+  }
 };
 
 /// \throw InvalidInput if the skeleton has fewer than 2 end nodes or is disconnected.

@@ -34,6 +34,9 @@ struct BackboneOptions {
   /// junction. 0 = off (the paper).
   double contract_inner_branches = 0.0;
   int top = 5;                     ///< candidates kept in the result, best first
+  /// Threads evaluating candidates (0 = std::thread::hardware_concurrency()). The result does
+  /// not depend on it: candidates are drawn in batches and each one's score is computed alone.
+  int threads = 0;
   /// Confidence: the detection is flagged when the best score beats the runner-up (another
   /// path) by less than this fraction of |best|, or when no pair has K_p ≥ weak_affinity.
   double weak_margin = 0.05;

@@ -3,6 +3,7 @@
 /// Search over backbone candidates: paths between two key nodes (NOTES.md: #P = C(K,2)).
 /// The genetic search of SIS §4.2 and the exhaustive search it approximates.
 
+#include <array>
 #include <cstdint>
 #include <functional>
 #include <vector>
@@ -37,8 +38,11 @@ struct SearchResult {
   int generations = 0;                ///< generations run (0 for exhaustive)
 };
 
-/// Fitness of the path between key nodes a and b.
-using PathFitness = std::function<double(int a, int b)>;
+/// Fitness of candidate paths: one value per {a, b} (key-node indices, a < b), in order. The
+/// searches call it with batches of new candidates (the initial population, each generation's
+/// offspring, each hill-climb step, all of exhaustive search), so that the caller may evaluate a
+/// batch in parallel; which candidates are asked for never depends on how they are evaluated.
+using PathFitness = std::function<std::vector<double>(const std::vector<std::array<int, 2>>& candidates)>;
 /// Whether the paths (a1,b1) and (a2,b2) share a skeleton node (crossover needs it).
 using PathsIntersect = std::function<bool(int a1, int b1, int a2, int b2)>;
 /// Whether key node c lies on the path (a,b) (mutation picks nodes off the path).

@@ -69,7 +69,7 @@ struct MatcherOptions {
                                    ///< and returns the best found (converged = optimal = false)
   int spectral_iterations = 60;    ///< power iterations for the principal eigenvector
   int fgm_alpha_steps = 11;        ///< FGM: α values 0, 1/(s−1), ..., 1 on the path
-  int fgm_fw_iterations = 30;      ///< FGM: Frank-Wolfe iterations per α at most
+  int fgm_fw_iterations = 15;      ///< FGM: Frank-Wolfe (away-step) iterations per α at most
 };
 
 /// Makes a solver. \throw InvalidInput for an unknown kind.

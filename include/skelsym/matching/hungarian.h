@@ -1,7 +1,8 @@
 #pragma once
 /// \file
 /// Linear assignment (Hungarian / Kuhn–Munkres with potentials, O(r²c)), maximizing.
-/// The discretization step of spectral matching, IPFP and FGM; reusable by backbone code.
+/// Dense, for general use (the graph-matching solvers use an internal sparse LAP over their
+/// allowed assignments, checked against this one in the tests).
 
 #include <vector>
 

@@ -22,8 +22,8 @@ struct CompactProblem {
   std::vector<int> adj_begin;             // #m + 1
   std::vector<int> adj;
   std::vector<double> adj_w;
-  // Connected components of the bipartite graph rows–columns of allowed assignments: a linear
-  // assignment over allowed entries splits into one small problem per component.
+  // Connected components of the bipartite graph rows–columns of allowed assignments (a
+  // permutation needs as many rows as columns in each; compact() checks it).
   struct Component {
     std::vector<int> rows, cols;
   };
@@ -47,16 +47,24 @@ double objective_of(const CompactProblem& cp, const std::vector<int>& ids,
                     std::vector<char>& mark);
 
 /// Linear assignment over allowed entries maximizing Σ score[a]; returns compact ids per row.
+/// Sparse shortest augmenting paths (Jonker & Volgenant's augmentation, Dijkstra on the allowed
+/// assignments only; a search never leaves its row's component): no dense n² cost matrix and
+/// no "forbidden" cost. Deterministic: rows augmented in increasing order, ties by the first
+/// column reached. Successive calls warm-start from the previous call's potentials and
+/// assignment (exact: the result is an optimum either way; among tied optima the choice may
+/// depend on the previous call, which is itself deterministic).
 class CompactLap {
  public:
-  explicit CompactLap(const CompactProblem& cp) : cp_(cp) {}
+  explicit CompactLap(const CompactProblem& cp);
   void solve(const std::vector<double>& score, std::vector<int>& ids);
 
  private:
   const CompactProblem& cp_;
-  LapWorkspace ws_;
-  std::vector<double> cost_;
-  std::vector<int> out_;
+  std::vector<double> v_, d_;          // #n column potentials, Dijkstra distances
+  std::vector<int> row_of_col_, pred_, todo_, ready_;  // #n
+  std::vector<int> opt_of_row_;        // #n compact id assigned to row i, or -1
+  std::vector<char> state_;            // #n 0 unreached, 1 reached, 2 final
+  bool warm_ = false;                  // v_, row_of_col_, opt_of_row_ hold the previous solve
 };
 
 /// Compact ids → assignment per row (column of node i).

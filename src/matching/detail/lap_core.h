@@ -1,7 +1,6 @@
 #pragma once
-// Internal: the shortest-augmenting-path Hungarian kernel shared by max_weight_assignment and
-// the per-component discretization of the iterative matchers. Kept allocation-free for the
-// caller (workspace passed in) because IPFP/FGM call it hundreds of times per solve.
+// Internal: the dense shortest-augmenting-path Hungarian kernel of max_weight_assignment. (The
+// iterative matchers use the sparse, warm-started CompactLap of compact_problem.h instead.)
 
 #include <vector>
 

@@ -16,6 +16,12 @@ struct AscentOutcome {
   bool converged = false;
 };
 
+/// Whether the permutation `ids` (compact ids per row) with objective J should replace `best`:
+/// a higher J, or a J equal up to rounding (1e-12 relative) when `ids` is an involution and
+/// best.ids is not. Self-matchings of limbs with forks have tied optima, some with longer cycles
+/// (which the backbone's cleanup breaks up, losing J) and some reflections: prefer those.
+bool improves(const CompactProblem& cp, double J, const std::vector<int>& ids, const AscentOutcome& best);
+
 /// Frank-Wolfe ascent with exact line search on f(x) = kpᵀx + xᵀ(W₀ + μ diag(d))x over the
 /// doubly-stochastic polytope of allowed assignments, from x (#m, updated in place). The linear
 /// oracle is a LAP; every vertex it returns is a permutation whose true J updates `best`.
