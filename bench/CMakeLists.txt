@@ -7,3 +7,8 @@ set_target_properties(skelsym-bench-skeleton PROPERTIES RUNTIME_OUTPUT_DIRECTORY
 add_executable(skelsym-bench-backbone backbone_bench.cpp)
 target_link_libraries(skelsym-bench-backbone PRIVATE skelsym skelsym_warnings)
 set_target_properties(skelsym-bench-backbone PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+
+add_executable(skelsym-bench-symmetrize symmetrize_bench.cpp)
+target_link_libraries(skelsym-bench-symmetrize PRIVATE skelsym skelsym_warnings)
+target_compile_definitions(skelsym-bench-symmetrize PRIVATE SKELSYM_SHARED_DATA_DIR="${SKELSYM_SHARED_DATA_DIR}")
+set_target_properties(skelsym-bench-symmetrize PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)

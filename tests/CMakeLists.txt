@@ -14,6 +14,7 @@ add_subdirectory(mesh)
 add_subdirectory(skeleton)
 add_subdirectory(matching)
 add_subdirectory(backbone)
+add_subdirectory(symmetrize)
 add_subdirectory(tools)
 catch_discover_tests(skelsym_tests
   PROPERTIES ENVIRONMENT "SKELSYM_TEST_TMP_DIR=${CMAKE_CURRENT_BINARY_DIR}/tmp")

@@ -18,3 +18,10 @@ if(SKELSYM_BUILD_TOOLS)
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/backbone_cli_test.sh
             $<TARGET_FILE:skelsym-skeleton> $<TARGET_FILE:skelsym-backbone> ${SKELSYM_SHARED_DATA_DIR})
 endif()
+
+if(SKELSYM_BUILD_TOOLS)
+  add_test(NAME cli_symmetrize
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/symmetrize_cli_test.sh
+            $<TARGET_FILE:skelsym-skeleton> $<TARGET_FILE:skelsym-backbone> $<TARGET_FILE:skelsym-symmetrize>
+            ${SKELSYM_SHARED_DATA_DIR})
+endif()

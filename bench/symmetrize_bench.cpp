@@ -1,0 +1,91 @@
+// skelsym-bench-symmetrize: symmetrization (skeleton and backbone given) against one sparse
+// Cholesky factor-and-solve of the same mesh's cotangent Laplacian, side by side in one run.
+//
+//   skelsym-bench-symmetrize [--runs N] [mesh ...]   (default: a ~10k and a ~100k mesh)
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+#include <vector>
+
+#include <Eigen/SparseCholesky>
+
+#include "bench_common.h"
+#include "skelsym/backbone/backbone.h"
+#include "skelsym/core/stopwatch.h"
+#include "skelsym/io/mesh_io.h"
+#include "skelsym/skeleton/extract_skeleton.h"
+#include "skelsym/symmetrize/laplacian.h"
+#include "skelsym/symmetrize/symmetrize.h"
+
+using namespace skelsym;
+
+namespace {
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n == 0 ? 0.0 : (n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]));
+}
+
+// The reference: factor −Δ + εI (SPD) once and solve for x, y, z.
+double cholesky_seconds(const SurfaceMesh& m) {
+  Stopwatch clock;
+  Eigen::SparseMatrix<double> A = -cotangent_laplacian(m.V, m.F);
+  for (int i = 0; i < A.rows(); ++i) A.coeffRef(i, i) += 1e-8;
+  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> ldlt(A);
+  const Eigen::MatrixXd X = ldlt.solve(Eigen::MatrixXd(m.V));
+  if (!X.allFinite()) std::fprintf(stderr, "warning: reference solve not finite\n");
+  return clock.seconds();
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  int runs = 3;
+  std::vector<std::pair<std::string, std::string>> cases;  // name, path ("x4:" prefix = subdivided)
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--runs" && i + 1 < argc) runs = std::max(1, std::atoi(argv[++i]));
+    else if (a == "--help" || a == "-h") {
+      std::puts("usage: skelsym-bench-symmetrize [--runs N] [mesh ...]");
+      return 0;
+    } else cases.emplace_back(a, a);
+  }
+  const std::string shared = SKELSYM_SHARED_DATA_DIR;
+  if (cases.empty()) {
+    cases = {{"camel.off", shared + "/meshes/cgal/camel.off"},
+             {"man.off", shared + "/meshes/cgal/man.off"},
+             {"man.off x4 (subdivided)", "x4:" + shared + "/meshes/cgal/man.off"},
+             {"armadillo.off x4 (subdivided)", "x4:" + shared + "/meshes/cgal/armadillo.off"}};
+  }
+  std::puts("| mesh | V | F | symmetrize (median) | of which: correspondence | skinning | reflection | deformation "
+            "| measures | Cholesky factor+solve of Δ | ratio | pairs |");
+  std::puts("|---|---|---|---|---|---|---|---|---|---|---|---|");
+  for (const auto& [name, path] : cases) {
+    SurfaceMesh mesh;
+    try {
+      mesh = path.rfind("x4:", 0) == 0 ? bench::subdivide(read_mesh(path.substr(3))) : read_mesh(path);
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "%s: %s\n", name.c_str(), e.what());
+      continue;
+    }
+    const SkeletonExtractionResult sk = extract_skeleton(mesh);
+    const BackboneResult b = detect_backbone(sk.skeleton, BackboneOptions::recommended());
+    std::vector<double> total, corr, skin, refl, deform, meas, chol;
+    std::size_t pairs = 0;
+    for (int r = 0; r < runs; ++r) {
+      const SymmetrizeResult s = symmetrize(mesh, b.skeleton, b.path, b.pairs);
+      total.push_back(s.seconds.total), corr.push_back(s.seconds.correspondence);
+      skin.push_back(s.seconds.skinning), refl.push_back(s.seconds.reflection);
+      deform.push_back(s.seconds.deformation), meas.push_back(s.seconds.measures);
+      pairs = s.pairs.size();
+      chol.push_back(cholesky_seconds(mesh));
+    }
+    std::printf("| %s | %d | %d | **%.2f** | %.3f | %.2f | %.2f | %.2f | %.2f | %.2f | %.1f× | %zu |\n", name.c_str(),
+                mesh.num_vertices(), mesh.num_faces(), median(total), median(corr), median(skin), median(refl),
+                median(deform), median(meas), median(chol), median(total) / median(chol), pairs);
+    std::fflush(stdout);
+  }
+  return 0;
+}

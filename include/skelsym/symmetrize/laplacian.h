@@ -1,0 +1,41 @@
+#pragma once
+/// \file
+/// Detail-preserving Laplacian deformation under soft positional constraints (SIS Eq. 4,
+/// after Sorkine et al. 2004): argmin_V ‖ΔV − w_L·L‖² + Σ_i W_i ‖v_i − p_i‖², with Δ the
+/// cotangent (curvature-flow) Laplacian. The system is factored once and solved for x, y, z.
+
+#include <Eigen/SparseCore>
+
+#include "skelsym/core/types.h"
+
+namespace skelsym {
+
+/// The cotangent Laplacian Δ (#V by #V): (ΔV)_i = Σ_j ½(cot α_ij + cot β_ij)(v_j − v_i).
+/// Symmetric, negative semi-definite, rows sum to zero. Cotangents are clamped to
+/// [−1e3, 1e3] so that a degenerate triangle cannot produce an infinite weight.
+/// \throw InvalidInput on an out-of-range index.
+Eigen::SparseMatrix<double> cotangent_laplacian(const MatX3d& V, const MatX3i& F);
+
+/// Parameters of `laplacian_deform`.
+struct LaplacianOptions {
+  double w_L = 0.6;  ///< SIS §5.2: weight of the Laplacian coordinates (1 keeps all detail)
+  /// Added to every constraint weight, so that vertices without a constraint still keep the
+  /// system definite; small enough not to pull them.
+  double regularization = 1e-8;
+};
+
+/// What the solve took.
+struct LaplacianStats {
+  double factor_seconds = 0.0, solve_seconds = 0.0;
+  long nonzeros = 0;  ///< of the normal matrix ΔᵀΔ + diag(W)
+};
+
+/// Solves SIS Eq. 4 with Δ and L = Δ·V taken on `V` itself.
+/// \param V       #V by 3 the shape whose details are kept (M_S)
+/// \param targets #V by 3 constraint positions p_i
+/// \param weights #V constraint weights W_i ≥ 0 (0 = free)
+/// \throw InvalidInput on size mismatch or negative weights; SolverError if factoring fails.
+MatX3d laplacian_deform(const MatX3d& V, const MatX3i& F, const MatX3d& targets, const Eigen::VectorXd& weights,
+                        const LaplacianOptions& options = {}, LaplacianStats* stats = nullptr);
+
+}  // namespace skelsym

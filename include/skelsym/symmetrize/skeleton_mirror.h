@@ -1,0 +1,50 @@
+#pragma once
+/// \file
+/// The intrinsic reflection a skeleton correspondence defines, as a map of 3D points: a point
+/// skinned to a side bone goes to the same arc-length ratio of the partner chain, with its
+/// offset expressed in mirrored rotation-minimizing frames; a point skinned to the backbone
+/// (or a shared stem) is reflected across the local mirror plane, whose normal is estimated
+/// from the matched branches' directions and interpolated along the backbone. This is the
+/// per-bone reflection that builds M_R in SIS §5.2.
+
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "skelsym/skeleton/bones.h"
+#include "skelsym/skeleton/skeleton_graph.h"
+#include "skelsym/symmetrize/skeleton_correspondence.h"
+
+namespace skelsym {
+
+/// Per-bone reflections of a skeleton with a side correspondence.
+class SkeletonMirror {
+ public:
+  /// \param g the (symmetrized) skeleton the points are skinned to; must outlive the mirror
+  SkeletonMirror(const SkeletonGraph& g, const SkeletonCorrespondence& c, const BoneSet& bones);
+
+  /// Mirror image of `x` skinned to `bone`, and optionally the reflection's linear part there
+  /// (orthogonal, determinant −1; for normals). Returns false (image = x, linear = identity)
+  /// for a bone of an unused segment, which has no mirror.
+  bool reflect(const Vec3& x, int bone, Vec3& image, Eigen::Matrix3d* linear = nullptr) const;
+
+  /// Local mirror-plane normal at each backbone node (in backbone order).
+  [[nodiscard]] const std::vector<Vec3>& backbone_normals() const { return plane_normal_; }
+
+ private:
+  struct Local {
+    Vec3 origin, image_origin;
+    Eigen::Matrix3d frame, image_frame;  // columns d, u, w
+    bool ok = false;
+  };
+  [[nodiscard]] Local local(const Vec3& x, int bone) const;
+
+  const SkeletonGraph* g_;
+  const SkeletonCorrespondence* c_;
+  const BoneSet* bones_;
+  std::vector<Vec3> plane_normal_;       // per backbone index
+  std::vector<Vec3> node_normal_;        // #N mirror normal for centre nodes
+  std::vector<std::vector<Eigen::Matrix3d>> frames_a_, frames_b_;  // per chain, per chain node
+};
+
+}  // namespace skelsym

@@ -1,0 +1,105 @@
+#pragma once
+/// \file
+/// Backbone-guided intrinsic symmetrization of a triangle mesh (SIS §5): skeleton
+/// correspondence, skeleton edits, skinning with stretched and scaled bones (M_S), the
+/// reflected shape M_R from per-bone reflections, closest-point vertex correspondence, and the
+/// Laplacian deformation of M_S towards the average of the two (Eq. 4).
+
+#include <array>
+#include <string>
+#include <vector>
+
+#include "skelsym/backbone/backbone.h"
+#include "skelsym/core/progress.h"
+#include "skelsym/core/surface_mesh.h"
+#include "skelsym/skeleton/bones.h"
+#include "skelsym/skeleton/skeleton_graph.h"
+#include "skelsym/symmetrize/laplacian.h"
+#include "skelsym/symmetrize/skeleton_correspondence.h"
+#include "skelsym/symmetrize/skeleton_symmetrization.h"
+#include "skelsym/symmetrize/skinning.h"
+
+namespace skelsym {
+
+/// Every parameter of `symmetrize`. Defaults are the paper's where it gives one.
+struct SymmetrizeOptions {
+  CorrespondenceOptions correspondence;
+  SkeletonEditOptions edits;
+  /// RDP tolerance for the bones, unit-cube units (the paper gives none; docs/symmetrize.md).
+  double bone_tolerance = 0.02;
+  SkinningOptions skinning;
+  /// Scale each side bone across its axis so that partners get their average thickness
+  /// (the per-bone s_j of SIS §5.2).
+  bool equalize_thickness = true;
+  /// Thickness profiles are compared in this many arc-length bins per chain.
+  int thickness_bins = 10;
+  /// Partner chains whose mean thickness differs by less than this fraction are left alone
+  /// (measurement noise, as `edits.length_tolerance`).
+  double thickness_tolerance = 0.03;
+  /// Rounds of correcting the stretch of chains that leave the backbone by the limb length
+  /// measured on the surface (0 = skeleton lengths only, the paper), and the bins of that
+  /// measurement (docs/symmetrize.md).
+  int length_rounds = 4;
+  int length_bins = 20;
+  /// Vertex correspondence M_S ↔ M_R: candidates among the K nearest reflected vertices,
+  /// cost = distance / mean edge length + normal_weight · (1 − cos normal angle).
+  int neighbours = 8;
+  double normal_weight = 2.0;
+  /// A correspondence whose two vertices lie farther apart than this (unit-cube units) after
+  /// reflection is not used as a constraint (our stand-in for the paper's spectral
+  /// geodesic-consistency pruning; docs/symmetrize.md).
+  double max_offset = 0.05;
+  LaplacianOptions laplacian;  ///< w_L = 0.6
+  /// Rounds of local smoothing where faces came out flipped (0 = leave them).
+  int untangle_rounds = 10;
+  /// Skip the Laplacian averaging (output = M_S, the skinned shape).
+  bool skeleton_only = false;
+  ProgressCallback progress;  ///< stages "correspondence", "skinning", "reflection", "deformation"
+};
+
+/// Per matched pair, before and after.
+struct PairMeasure {
+  int a_node = -1, b_node = -1;
+  double length_a_before = 0, length_b_before = 0;  ///< skeleton branch length, join to tip
+  double length_a_after = 0, length_b_after = 0;
+  double sdf_a_before = 0, sdf_b_before = 0;  ///< mean SDF of the tip region (NaN if unknown)
+  double sdf_a_after = 0, sdf_b_after = 0;
+};
+
+struct SymmetrizeTimings {
+  double correspondence = 0, skinning = 0, reflection = 0, deformation = 0, measures = 0, total = 0;
+};
+
+/// The output and what was done.
+struct SymmetrizeResult {
+  SurfaceMesh mesh;  ///< same vertices (count and order) and faces as the input; attributes kept
+  /// Entry i: the output vertex mirroring vertex i.
+  std::vector<int> symmetric_map;
+  double involution_violation = 0;  ///< fraction of i with symmetric_map[symmetric_map[i]] ≠ i
+  int constrained_vertices = 0;     ///< vertices with a kept correspondence constraint
+  int untangled_faces = 0;          ///< faces flipped by the deformation, before untangling
+  SkeletonCorrespondence correspondence;
+  SymmetrizedSkeleton skeleton;     ///< the symmetrized skeleton
+  BoneSet bones;
+  std::vector<double> bone_thickness_scale;  ///< per bone s_j
+  std::vector<PairMeasure> pairs;
+  /// Per chain leaving the backbone, {side A, side B} visible limb length on the surface
+  /// before and after (0 for other chains and where it could not be measured).
+  std::vector<std::array<double, 2>> limb_lengths_before, limb_lengths_after;
+  LaplacianStats laplacian;
+  std::vector<std::string> warnings;
+  SymmetrizeTimings seconds;
+};
+
+/// Symmetrizes `mesh` about `backbone` given the end-node pairs (as from `detect_backbone`).
+/// \param skeleton the mesh's skeleton; `samples` (vertex ids of `mesh`) give the
+///        skeleton-to-surface map; vertices no node lists are assigned to the nearest node
+/// \throw InvalidInput for an empty mesh, non-finite coordinates, bad indices, a skeleton whose
+///        samples are out of range, a backbone that is not a path, or no usable pair.
+SymmetrizeResult symmetrize(const SurfaceMesh& mesh, const SkeletonGraph& skeleton, const std::vector<int>& backbone,
+                            const std::vector<EndNodePair>& pairs, const SymmetrizeOptions& options = {});
+
+/// Vertex normals (area-weighted face normals, normalized).
+MatX3d vertex_normals(const MatX3d& V, const MatX3i& F);
+
+}  // namespace skelsym

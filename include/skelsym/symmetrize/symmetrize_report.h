@@ -1,0 +1,30 @@
+#pragma once
+/// \file
+/// The symmetrization report: backbone, pairs with branch lengths and tip SDF before and
+/// after, the skeleton edits, timings, and the dense symmetric vertex map of the output
+/// (schema: docs/symmetrize_report.md).
+
+#include <cstdint>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "skelsym/symmetrize/symmetrize.h"
+
+namespace skelsym {
+
+/// Provenance and extra figures written with the report.
+struct SymmetrizeReportInfo {
+  std::string input_path, output_path, skeleton_path, backbone_path;
+  std::string generator;
+  std::uint64_t seed = 0;
+  std::string mode = "average";
+  std::vector<std::pair<std::string, double>> seconds;  ///< extra stage timings
+};
+
+/// Writes the report as JSON, atomically.
+/// \throw IoError if the file cannot be written.
+void write_symmetrize_report(const std::string& path, const SymmetrizeResult& result, const SkeletonGraph& skeleton,
+                             const SymmetrizeOptions& options, const SymmetrizeReportInfo& info);
+
+}  // namespace skelsym

@@ -1,0 +1,65 @@
+#pragma once
+// A nanoflann k-d tree over the rows of a #P by 3 matrix (or a subset of them), for the
+// library's nearest-neighbour queries. Private: nanoflann stays out of the public headers.
+
+#include <cstddef>
+#include <memory>
+#include <vector>
+
+#include <nanoflann.hpp>
+
+#include "skelsym/core/types.h"
+
+namespace skelsym::detail {
+
+class PointTree {
+ public:
+  /// Indexes the rows `ids` of `P` (all rows when `ids` is empty). P must outlive the tree.
+  explicit PointTree(const MatX3d& P, std::vector<int> ids = {}) : cloud_{&P, std::move(ids)} {
+    if (cloud_.ids.empty()) {
+      cloud_.ids.resize(static_cast<std::size_t>(P.rows()));
+      for (std::size_t i = 0; i < cloud_.ids.size(); ++i) cloud_.ids[i] = static_cast<int>(i);
+    }
+    tree_ = std::make_unique<Tree>(3, cloud_, nanoflann::KDTreeSingleIndexAdaptorParams(10));
+    tree_->buildIndex();
+  }
+
+  [[nodiscard]] std::size_t size() const { return cloud_.ids.size(); }
+
+  /// Up to k nearest indexed rows of P to q, nearest first (row ids of P).
+  void knn(const Vec3& q, std::size_t k, std::vector<int>& rows, std::vector<double>& sq_dist) const {
+    k = std::min(k, size());
+    std::vector<std::size_t> idx(k);
+    sq_dist.resize(k);
+    const double p[3] = {q.x(), q.y(), q.z()};
+    k = tree_->knnSearch(p, k, idx.data(), sq_dist.data());
+    rows.resize(k);
+    sq_dist.resize(k);
+    for (std::size_t i = 0; i < k; ++i) rows[i] = cloud_.ids[idx[i]];
+  }
+
+  /// The nearest indexed row of P to q.
+  [[nodiscard]] int nearest(const Vec3& q) const {
+    std::vector<int> rows;
+    std::vector<double> d;
+    knn(q, 1, rows, d);
+    return rows.empty() ? -1 : rows[0];
+  }
+
+ private:
+  struct Cloud {
+    const MatX3d* P;
+    std::vector<int> ids;
+    [[nodiscard]] std::size_t kdtree_get_point_count() const { return ids.size(); }
+    [[nodiscard]] double kdtree_get_pt(std::size_t i, std::size_t d) const {
+      return (*P)(ids[i], static_cast<long>(d));
+    }
+    template <class B>
+    bool kdtree_get_bbox(B&) const { return false; }
+  };
+  using Tree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, Cloud>, Cloud, 3, std::size_t>;
+  Cloud cloud_;
+  std::unique_ptr<Tree> tree_;
+};
+
+}  // namespace skelsym::detail

@@ -1,0 +1,3 @@
+# sources of skelsym/symmetrize
+target_sources(skelsym PRIVATE skeleton_correspondence.cpp skeleton_symmetrization.cpp skeleton_mirror.cpp
+                               skinning.cpp laplacian.cpp symmetrize.cpp symmetrize_report.cpp)

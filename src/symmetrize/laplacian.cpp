@@ -1,0 +1,64 @@
+#include "skelsym/symmetrize/laplacian.h"
+
+#include <algorithm>
+#include <vector>
+
+#include <Eigen/Geometry>
+#include <Eigen/SparseCholesky>
+
+#include "skelsym/core/exceptions.h"
+#include "skelsym/core/stopwatch.h"
+
+namespace skelsym {
+
+Eigen::SparseMatrix<double> cotangent_laplacian(const MatX3d& V, const MatX3i& F) {
+  const int n = static_cast<int>(V.rows());
+  std::vector<Eigen::Triplet<double>> t;
+  t.reserve(static_cast<std::size_t>(F.rows()) * 12);
+  for (int f = 0; f < F.rows(); ++f) {
+    for (int k = 0; k < 3; ++k)
+      if (F(f, k) < 0 || F(f, k) >= n) throw InvalidInput("cotangent_laplacian: face index out of range");
+    for (int k = 0; k < 3; ++k) {
+      // The angle at corner k is opposite edge (i, j).
+      const int o = F(f, k), i = F(f, (k + 1) % 3), j = F(f, (k + 2) % 3);
+      const Vec3 a = (V.row(i) - V.row(o)).transpose(), b = (V.row(j) - V.row(o)).transpose();
+      const double cross = a.cross(b).norm();
+      const double cot = std::clamp(cross > 0 ? a.dot(b) / cross : 1e3, -1e3, 1e3);
+      const double w = 0.5 * cot;
+      t.emplace_back(i, j, w);
+      t.emplace_back(j, i, w);
+      t.emplace_back(i, i, -w);
+      t.emplace_back(j, j, -w);
+    }
+  }
+  Eigen::SparseMatrix<double> L(n, n);
+  L.setFromTriplets(t.begin(), t.end());
+  return L;
+}
+
+MatX3d laplacian_deform(const MatX3d& V, const MatX3i& F, const MatX3d& targets, const Eigen::VectorXd& weights,
+                        const LaplacianOptions& opt, LaplacianStats* stats) {
+  const long n = V.rows();
+  if (targets.rows() != n || weights.size() != n)
+    throw InvalidInput("laplacian_deform: targets and weights must have one row per vertex");
+  if ((weights.array() < 0).any() || !weights.allFinite() || !targets.allFinite())
+    throw InvalidInput("laplacian_deform: weights must be finite and non-negative, targets finite");
+  Stopwatch clock;
+  const Eigen::SparseMatrix<double> D = cotangent_laplacian(V, F);
+  const Eigen::MatrixXd delta = D * Eigen::MatrixXd(V);  // Laplacian coordinates of V
+  Eigen::SparseMatrix<double> A = D.transpose() * D;
+  Eigen::VectorXd w = weights.array() + opt.regularization;
+  for (long i = 0; i < n; ++i) A.coeffRef(i, i) += w[i];
+  A.makeCompressed();
+  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> solver(A);
+  if (solver.info() != Eigen::Success) throw SolverError("laplacian_deform: factorization failed");
+  const double factor_seconds = clock.seconds();
+  clock.restart();
+  const Eigen::MatrixXd rhs = opt.w_L * (D.transpose() * delta) + w.asDiagonal() * Eigen::MatrixXd(targets);
+  const Eigen::MatrixXd X = solver.solve(rhs);
+  if (solver.info() != Eigen::Success || !X.allFinite()) throw SolverError("laplacian_deform: solve failed");
+  if (stats) *stats = {factor_seconds, clock.seconds(), A.nonZeros()};
+  return X;
+}
+
+}  // namespace skelsym

@@ -1,0 +1,234 @@
+#include "skelsym/symmetrize/skeleton_mirror.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include <Eigen/Geometry>
+
+#include "skelsym/core/exceptions.h"
+#include "skelsym/skeleton/skeleton_paths.h"
+
+namespace skelsym {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+Vec3 pos(const SkeletonGraph& g, int v) { return g.positions.row(v).transpose(); }
+
+// Unit tangents along a polyline of nodes (central differences, one-sided at the ends).
+std::vector<Vec3> tangents(const SkeletonGraph& g, const std::vector<int>& path) {
+  const std::size_t n = path.size();
+  std::vector<Vec3> t(n, Vec3::UnitX());
+  if (n < 2) return t;
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec3 d = pos(g, path[std::min(i + 1, n - 1)]) - pos(g, path[i == 0 ? 0 : i - 1]);
+    t[i] = d.norm() > 0 ? d.normalized() : (i > 0 ? t[i - 1] : Vec3::UnitX());
+  }
+  return t;
+}
+
+// Rotation-minimizing transport of vector r from (x0, t0) to (x1, t1): the double reflection
+// of Wang et al. 2008. An orthogonal map with determinant +1, so frames keep their handedness.
+Vec3 transport(const Vec3& r, const Vec3& x0, const Vec3& t0, const Vec3& x1, const Vec3& t1) {
+  const Vec3 v1 = x1 - x0;
+  const double c1 = v1.squaredNorm();
+  if (c1 <= 0) return r;
+  const Vec3 rL = r - (2 / c1) * v1.dot(r) * v1;
+  const Vec3 tL = t0 - (2 / c1) * v1.dot(t0) * v1;
+  const Vec3 v2 = t1 - tL;
+  const double c2 = v2.squaredNorm();
+  return c2 > 0 ? Vec3(rL - (2 / c2) * v2.dot(rL) * v2) : rL;
+}
+
+Vec3 any_perpendicular(const Vec3& t) {
+  const Vec3 a = std::abs(t.x()) < 0.9 ? Vec3::UnitX() : Vec3::UnitY();
+  return (a - a.dot(t) * t).normalized();
+}
+
+// Orthonormal frame (d, u, w) from approximate d and u, with w = sign · d × u.
+Eigen::Matrix3d orthonormal(const Vec3& d_in, const Vec3& u_in, double sign) {
+  const Vec3 d = d_in.normalized();
+  Vec3 u = u_in - u_in.dot(d) * d;
+  u = u.norm() > 1e-12 ? u.normalized() : any_perpendicular(d);
+  Eigen::Matrix3d F;
+  F.col(0) = d, F.col(1) = u, F.col(2) = sign * d.cross(u);
+  return F;
+}
+
+// Point and frame at arc-length fraction r along a chain with per-node frames.
+void at_ratio(const SkeletonGraph& g, const std::vector<int>& chain, const std::vector<Eigen::Matrix3d>& frames,
+              double r, double sign, Vec3& origin, Eigen::Matrix3d& frame) {
+  int e = 0;
+  double f = 0;
+  origin = point_at_ratio(g, chain, r, &e, &f);
+  const int e1 = std::min(e + 1, static_cast<int>(chain.size()) - 1);
+  frame = orthonormal((1 - f) * frames[e].col(0) + f * frames[e1].col(0),
+                      (1 - f) * frames[e].col(1) + f * frames[e1].col(1), sign);
+}
+
+}  // namespace
+
+SkeletonMirror::SkeletonMirror(const SkeletonGraph& g, const SkeletonCorrespondence& c, const BoneSet& bones)
+    : g_(&g), c_(&c), bones_(&bones) {
+  const int N = g.num_nodes();
+  if (static_cast<int>(c.role.size()) != N || static_cast<int>(bones.node_bones.size()) != N)
+    throw InvalidInput("SkeletonMirror: correspondence or bones of another skeleton");
+  const std::vector<int>& P = c.backbone;
+  const std::vector<Vec3> tP = tangents(g, P);
+  std::vector<int> ppos(N, -1);
+  std::vector<double> s(P.size(), 0.0);
+  for (std::size_t i = 0; i < P.size(); ++i) {
+    ppos[P[i]] = static_cast<int>(i);
+    if (i > 0) s[i] = s[i - 1] + edge_length(g, P[i - 1], P[i]);
+  }
+  // Rotation-minimizing frame (t, r, t × r) along the backbone.
+  std::vector<Vec3> rP(P.size());
+  rP[0] = any_perpendicular(tP[0]);
+  for (std::size_t i = 1; i < P.size(); ++i)
+    rP[i] = transport(rP[i - 1], pos(g, P[i - 1]), tP[i - 1], pos(g, P[i]), tP[i]).normalized();
+
+  // Each pair's left-right direction where it joins the backbone, as an angle in that frame.
+  struct Sample { double s, angle, weight; };
+  std::vector<Sample> samples;
+  std::vector<std::vector<int>> branch_a(c.pairs.size()), branch_b(c.pairs.size());
+  for (std::size_t k = 0; k < c.pairs.size(); ++k) {
+    std::vector<int> A = shortest_path(g, c.joins[k][0], c.pairs[k].a_node);
+    std::vector<int> B = shortest_path(g, c.joins[k][1], c.pairs[k].b_node);
+    std::size_t common = 0;
+    while (common + 1 < A.size() && common + 1 < B.size() && A[common + 1] == B[common + 1]) ++common;
+    A.erase(A.begin(), A.begin() + static_cast<long>(common));
+    B.erase(B.begin(), B.begin() + static_cast<long>(common));
+    branch_a[k] = A, branch_b[k] = B;
+    const int ia = ppos[c.joins[k][0]], ib = ppos[c.joins[k][1]];
+    if (ia < 0 || ib < 0) continue;
+    const int i = (ia + ib) / 2;
+    const Vec3 v = point_at_ratio(g, A, 0.2) - point_at_ratio(g, B, 0.2);
+    const Vec3 vp = v - v.dot(tP[i]) * tP[i];
+    if (vp.norm() <= 1e-12) continue;
+    const Vec3 q = tP[i].cross(rP[i]);
+    samples.push_back({0.5 * (s[ia] + s[ib]), std::atan2(vp.dot(q), vp.dot(rP[i])), vp.norm()});
+  }
+  std::stable_sort(samples.begin(), samples.end(), [](const Sample& a, const Sample& b) { return a.s < b.s; });
+  // The normal's sign is irrelevant to a reflection: unwrap angles modulo π.
+  for (std::size_t k = 1; k < samples.size(); ++k) {
+    double a = samples[k].angle;
+    while (a - samples[k - 1].angle > kPi / 2) a -= kPi;
+    while (a - samples[k - 1].angle < -kPi / 2) a += kPi;
+    samples[k].angle = a;
+  }
+  plane_normal_.assign(P.size(), Vec3::Zero());
+  for (std::size_t i = 0; i < P.size(); ++i) {
+    double angle = 0;
+    if (samples.empty()) {
+      angle = 0;
+    } else if (s[i] <= samples.front().s) {
+      angle = samples.front().angle;
+    } else if (s[i] >= samples.back().s) {
+      angle = samples.back().angle;
+    } else {
+      std::size_t k = 0;
+      while (samples[k + 1].s < s[i]) ++k;
+      const double span = samples[k + 1].s - samples[k].s;
+      const double f = span > 0 ? (s[i] - samples[k].s) / span : 0.5;
+      angle = (1 - f) * samples[k].angle + f * samples[k + 1].angle;
+    }
+    const Vec3 q = tP[i].cross(rP[i]);
+    plane_normal_[i] = std::cos(angle) * rP[i] + std::sin(angle) * q;
+  }
+  node_normal_.assign(N, Vec3::Zero());
+  for (int v = 0; v < N; ++v)
+    if (c.role[v] == NodeRole::Centre && c.centre_root[v] >= 0 && ppos[c.centre_root[v]] >= 0)
+      node_normal_[v] = plane_normal_[ppos[c.centre_root[v]]];
+
+  // Mirrored rotation-minimizing frames along each pair's two branches, copied into the chains.
+  frames_a_.assign(c.chains.size(), {});
+  frames_b_.assign(c.chains.size(), {});
+  for (std::size_t k = 0; k < c.pairs.size(); ++k) {
+    const std::vector<int>& A = branch_a[k];
+    const std::vector<int>& B = branch_b[k];
+    const int root = c.centre_root[A[0]] >= 0 ? c.centre_root[A[0]] : A[0];
+    const int ir = std::max(0, ppos[root]);
+    const Vec3 t_root = tP[ir];
+    const Vec3 u_root = plane_normal_[ir].cross(tP[ir]);  // in the mirror plane, ⊥ t
+    auto frames_along = [&](const std::vector<int>& br, double sign) {
+      const std::vector<Vec3> t = tangents(g, br);
+      std::vector<Eigen::Matrix3d> F(br.size());
+      Vec3 u = t_root - t_root.dot(t[0]) * t[0];
+      if (u.norm() < 0.2) u = u_root - u_root.dot(t[0]) * t[0];  // branch along the backbone
+      F[0] = orthonormal(t[0], u, sign);
+      for (std::size_t i = 1; i < br.size(); ++i) {
+        const Vec3 ui = transport(F[i - 1].col(1), pos(g, br[i - 1]), t[i - 1], pos(g, br[i]), t[i]);
+        F[i] = orthonormal(t[i], ui, sign);
+      }
+      return F;
+    };
+    const std::vector<Eigen::Matrix3d> FA = frames_along(A, 1.0), FB = frames_along(B, -1.0);
+    auto copy_into = [&](const std::vector<int>& br, const std::vector<Eigen::Matrix3d>& F,
+                         const std::vector<int>& chain, std::vector<Eigen::Matrix3d>& out) {
+      if (!out.empty()) return;
+      const auto it = std::find(br.begin(), br.end(), chain[0]);
+      if (it == br.end()) return;
+      const std::size_t start = static_cast<std::size_t>(it - br.begin());
+      if (start + chain.size() > br.size()) return;
+      out.assign(F.begin() + static_cast<long>(start), F.begin() + static_cast<long>(start + chain.size()));
+    };
+    for (std::size_t ch = 0; ch < c.chains.size(); ++ch) {
+      if (c.chains[ch].pair != static_cast<int>(k)) continue;
+      copy_into(A, FA, c.chains[ch].a, frames_a_[ch]);
+      copy_into(B, FB, c.chains[ch].b, frames_b_[ch]);
+    }
+  }
+}
+
+SkeletonMirror::Local SkeletonMirror::local(const Vec3& x, int bone) const {
+  Local L;
+  const SkeletonGraph& g = *g_;
+  const SkeletonCorrespondence& c = *c_;
+  const Bone& b = bones_->bones.at(static_cast<std::size_t>(bone));
+  const BonePoint bp = closest_on_bone(g, b, x);
+  const int best = bp.segment;
+  const double best_f = bp.fraction;
+  const int n0 = b.nodes[best], n1 = b.nodes[std::min<std::size_t>(best + 1, b.nodes.size() - 1)];
+  const int probe = b.nodes.size() > 1 ? b.nodes[1] : b.nodes[0];
+  const NodeRole role = c.role[probe];
+  if (role == NodeRole::Unused) return L;
+  if (role == NodeRole::Centre) {
+    const Vec3 o = (1 - best_f) * pos(g, n0) + best_f * pos(g, n1);
+    Vec3 w = (1 - best_f) * node_normal_[n0] + best_f * node_normal_[n1];
+    if (w.norm() < 1e-12) return L;
+    w.normalize();
+    L.origin = L.image_origin = o;
+    L.frame = Eigen::Matrix3d::Identity();
+    L.image_frame = Eigen::Matrix3d::Identity() - 2 * w * w.transpose();
+    L.ok = true;
+    return L;
+  }
+  const int chain = c.node_chain[probe];
+  if (chain < 0 || frames_a_[chain].empty() || frames_b_[chain].empty()) return L;
+  auto ratio = [&](int n) { return c.node_chain[n] == chain ? c.node_ratio[n] : 0.0; };
+  const double r = (1 - best_f) * ratio(n0) + best_f * ratio(n1);
+  const MatchedChain& ch = c.chains[chain];
+  const bool side_a = role == NodeRole::SideA;
+  at_ratio(g, side_a ? ch.a : ch.b, side_a ? frames_a_[chain] : frames_b_[chain], r, side_a ? 1.0 : -1.0,
+           L.origin, L.frame);
+  at_ratio(g, side_a ? ch.b : ch.a, side_a ? frames_b_[chain] : frames_a_[chain], r, side_a ? -1.0 : 1.0,
+           L.image_origin, L.image_frame);
+  L.ok = true;
+  return L;
+}
+
+bool SkeletonMirror::reflect(const Vec3& x, int bone, Vec3& image, Eigen::Matrix3d* linear) const {
+  const Local L = local(x, bone);
+  if (!L.ok) {
+    image = x;
+    if (linear) linear->setIdentity();
+    return false;
+  }
+  const Eigen::Matrix3d M = L.image_frame * L.frame.transpose();
+  image = L.image_origin + M * (x - L.origin);
+  if (linear) *linear = M;
+  return true;
+}
+
+}  // namespace skelsym

@@ -1,0 +1,552 @@
+#include "skelsym/symmetrize/symmetrize.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <queue>
+#include <unordered_map>
+
+#include <Eigen/Geometry>
+
+#include "skelsym/core/exceptions.h"
+#include "skelsym/core/stopwatch.h"
+#include "skelsym/mesh/shape_diameter.h"
+#include "skelsym/skeleton/key_graph.h"
+#include "skelsym/skeleton/skeleton_paths.h"
+#include "skelsym/symmetrize/skeleton_mirror.h"
+#include "../detail/point_tree.h"
+
+namespace skelsym {
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+void check_inputs(const SurfaceMesh& mesh, const SkeletonGraph& skeleton) {
+  if (mesh.num_vertices() == 0 || mesh.num_faces() == 0) throw InvalidInput("symmetrize: the mesh is empty");
+  if (!mesh.V.allFinite()) throw InvalidInput("symmetrize: the mesh has non-finite coordinates");
+  if ((mesh.F.array() < 0).any() || (mesh.F.array() >= mesh.num_vertices()).any())
+    throw InvalidInput("symmetrize: a face index is out of range");
+  check_skeleton_graph(skeleton);
+  if (skeleton.has_samples())
+    for (const auto& s : skeleton.samples)
+      for (const int v : s)
+        if (v >= mesh.num_vertices())
+          throw InvalidInput("symmetrize: the skeleton maps to vertex " + std::to_string(v) + ", but the mesh has " +
+                             std::to_string(mesh.num_vertices()) + " (skeleton of another mesh?)");
+}
+
+// The skeleton with `radius` (mean distance of a node's samples to it) when it had none.
+SkeletonGraph with_radius(const SkeletonGraph& g, const MatX3d& V) {
+  SkeletonGraph out = g;
+  if (out.radius.size() == out.num_nodes() || !out.has_samples()) return out;
+  out.radius = Eigen::VectorXd::Zero(out.num_nodes());
+  for (int n = 0; n < out.num_nodes(); ++n) {
+    double sum = 0;
+    for (const int v : out.samples[n]) sum += (V.row(v) - out.positions.row(n)).norm();
+    if (!out.samples[n].empty()) out.radius[n] = sum / static_cast<double>(out.samples[n].size());
+  }
+  return out;
+}
+
+double mean_edge_length(const MatX3d& V, const MatX3i& F) {
+  double sum = 0;
+  for (int f = 0; f < F.rows(); ++f)
+    for (int k = 0; k < 3; ++k) sum += (V.row(F(f, k)) - V.row(F(f, (k + 1) % 3))).norm();
+  return F.rows() > 0 ? sum / (3.0 * static_cast<double>(F.rows())) : 1.0;
+}
+
+// Chain and side of a bone (-1 for centre and unused bones), from its first owned node.
+struct BoneSide {
+  int chain = -1;
+  bool side_a = true;
+};
+
+BoneSide bone_side(const SkeletonCorrespondence& c, const Bone& b) {
+  const int probe = b.nodes.size() > 1 ? b.nodes[1] : b.nodes[0];
+  if (c.role[probe] != NodeRole::SideA && c.role[probe] != NodeRole::SideB) return {};
+  return {c.node_chain[probe], c.role[probe] == NodeRole::SideA};
+}
+
+double bone_point_ratio(const SkeletonCorrespondence& c, const Bone& b, int chain, const BonePoint& p) {
+  auto ratio = [&](int n) { return c.node_chain[n] == chain ? c.node_ratio[n] : 0.0; };
+  const int n0 = b.nodes[p.segment], n1 = b.nodes[std::min<std::size_t>(p.segment + 1, b.nodes.size() - 1)];
+  return (1 - p.fraction) * ratio(n0) + p.fraction * ratio(n1);
+}
+
+// Per-bone perpendicular scale s_j: partners get the average of their thickness profiles,
+// compared bin by bin along the chains' arc-length ratio.
+std::vector<double> thickness_scales(const MatX3d& V, const SkeletonGraph& g, const SkeletonCorrespondence& c,
+                                     const BoneSet& bones, const BoneWeights& w, int bins, double tolerance) {
+  const int nb = static_cast<int>(bones.bones.size());
+  const int nc = static_cast<int>(c.chains.size());
+  std::vector<double> scale(nb, 1.0);
+  // sum[chain][side][bin], count[...]
+  std::vector<std::vector<double>> sum(2 * nc, std::vector<double>(bins, 0.0)), cnt = sum;
+  for (int v = 0; v < V.rows(); ++v) {
+    const Bone& b = bones.bones[w.heaviest[v]];
+    const BoneSide bs = bone_side(c, b);
+    if (bs.chain < 0) continue;
+    const BonePoint p = closest_on_bone(g, b, V.row(v).transpose());
+    const double r = bone_point_ratio(c, b, bs.chain, p);
+    const int bin = std::clamp(static_cast<int>(r * bins), 0, bins - 1);
+    const int row = 2 * bs.chain + (bs.side_a ? 0 : 1);
+    sum[row][bin] += p.distance;
+    cnt[row][bin] += 1;
+  }
+  // Chains whose mean thickness differs by less than `tolerance` are left alone.
+  std::vector<char> keep(nc, 0);
+  for (int ch = 0; ch < nc; ++ch) {
+    double ra = 0, rb = 0, na = 0, nb2 = 0;
+    for (int k = 0; k < bins; ++k) ra += sum[2 * ch][k], na += cnt[2 * ch][k], rb += sum[2 * ch + 1][k], nb2 += cnt[2 * ch + 1][k];
+    if (na > 0 && nb2 > 0) {
+      ra /= na, rb /= nb2;
+      keep[ch] = std::abs(ra - rb) <= tolerance * 0.5 * (ra + rb);
+    }
+  }
+  for (int j = 0; j < nb; ++j) {
+    const Bone& b = bones.bones[j];
+    const BoneSide bs = bone_side(c, b);
+    if (bs.chain < 0 || keep[bs.chain]) continue;
+    double lo = 1, hi = 0;
+    for (const int n : b.nodes) {
+      const double r = c.node_chain[n] == bs.chain ? c.node_ratio[n] : 0.0;
+      lo = std::min(lo, r), hi = std::max(hi, r);
+    }
+    const int own = 2 * bs.chain + (bs.side_a ? 0 : 1), other = 2 * bs.chain + (bs.side_a ? 1 : 0);
+    double r_own = 0, r_other = 0;
+    int used = 0;
+    for (int k = std::clamp(static_cast<int>(lo * bins), 0, bins - 1);
+         k <= std::clamp(static_cast<int>(hi * bins), 0, bins - 1); ++k) {
+      if (cnt[own][k] == 0 || cnt[other][k] == 0) continue;
+      r_own += sum[own][k] / cnt[own][k];
+      r_other += sum[other][k] / cnt[other][k];
+      ++used;
+    }
+    if (used > 0 && r_own > 0) scale[j] = std::clamp(0.5 * (r_own + r_other) / r_own, 0.5, 2.0);
+  }
+  return scale;
+}
+
+// Faces of each pair side's tip region (the last quarter of the branch), at most `max_faces`
+// evenly spaced, for the SDF before/after.
+std::vector<std::vector<int>> tip_region_faces(const SurfaceMesh& mesh, const SkeletonGraph& g,
+                                               const std::vector<int>& vertex_node,
+                                               const std::vector<std::vector<int>>& branches, int max_faces) {
+  std::vector<std::vector<int>> out(branches.size());
+  std::vector<int> region(g.num_nodes(), -1);
+  for (std::size_t k = 0; k < branches.size(); ++k) {
+    const std::vector<int>& br = branches[k];
+    const double len = path_length(g, br);
+    double s = 0;
+    for (std::size_t i = br.size(); i-- > 1;) {
+      region[br[i]] = static_cast<int>(k);
+      s += edge_length(g, br[i], br[i - 1]);
+      if (s > 0.25 * len) break;
+    }
+  }
+  for (int f = 0; f < mesh.num_faces(); ++f) {
+    const int r = region[vertex_node[mesh.F(f, 0)]];
+    if (r >= 0) out[r].push_back(f);
+  }
+  for (auto& faces : out) {
+    if (static_cast<int>(faces.size()) <= max_faces) continue;
+    std::vector<int> pick;
+    for (int i = 0; i < max_faces; ++i) pick.push_back(faces[faces.size() * i / max_faces]);
+    faces = pick;
+  }
+  return out;
+}
+
+std::vector<double> region_sdf(const SurfaceMesh& mesh, const std::vector<std::vector<int>>& regions) {
+  std::vector<int> all;
+  for (const auto& r : regions) all.insert(all.end(), r.begin(), r.end());
+  std::vector<double> out(regions.size(), kNaN);
+  if (all.empty()) return out;
+  const Eigen::VectorXd sdf = shape_diameter(mesh, all);
+  std::size_t at = 0;
+  for (std::size_t k = 0; k < regions.size(); ++k) {
+    double sum = 0;
+    int n = 0;
+    for (std::size_t i = 0; i < regions[k].size(); ++i, ++at)
+      if (std::isfinite(sdf[static_cast<long>(at)])) sum += sdf[static_cast<long>(at)], ++n;
+    if (n > 0) out[k] = sum / n;
+  }
+  return out;
+}
+
+// One third of the area of the faces around each vertex.
+Eigen::VectorXd vertex_areas(const MatX3d& V, const MatX3i& F) {
+  Eigen::VectorXd a = Eigen::VectorXd::Zero(V.rows());
+  for (int f = 0; f < F.rows(); ++f) {
+    const Vec3 p = V.row(F(f, 0)).transpose(), q = V.row(F(f, 1)).transpose(), r = V.row(F(f, 2)).transpose();
+    const double area = 0.5 * (q - p).cross(r - p).norm();
+    for (int k = 0; k < 3; ++k) a[F(f, k)] += area / 3.0;
+  }
+  return a;
+}
+
+// The visible length of a limb, measured on the surface from its tip inwards: vertices are
+// binned by geodesic distance from the tip vertex; along the limb each bin is a ring whose
+// area grows with the limb's girth, and where the limb meets the body the ring area jumps. The
+// length is the polyline through the ring centroids from the tip to the last ring before that
+// jump (so it follows the axis through bends and needs no skeleton). `expected` (the skeleton
+// length of the limb) sets the bin width and how far to look.
+double surface_limb_length(const MatX3d& V, const std::vector<std::vector<int>>& vadj, const Eigen::VectorXd& varea,
+                           int tip, double expected, double body_factor, int bins_per_limb) {
+  if (expected <= 0 || tip < 0) return 0.0;
+  const double bin = expected / bins_per_limb;
+  const double max_dist = 2.0 * expected;
+  const int nb = static_cast<int>(std::ceil(max_dist / bin));
+  std::unordered_map<int, double> dist;
+  using Item = std::pair<double, int>;
+  std::priority_queue<Item, std::vector<Item>, std::greater<>> q;
+  dist[tip] = 0;
+  q.push({0.0, tip});
+  std::vector<double> area(nb, 0.0);
+  std::vector<Vec3> centroid(nb, Vec3::Zero());
+  while (!q.empty()) {
+    const auto [d, v] = q.top();
+    q.pop();
+    if (d > dist[v]) continue;
+    const int b = static_cast<int>(d / bin);
+    if (b >= nb) break;
+    area[b] += varea[v];
+    centroid[b] += varea[v] * V.row(v).transpose();
+    for (const int w : vadj[v]) {
+      const double nd = d + (V.row(v) - V.row(w)).norm();
+      const auto it = dist.find(w);
+      if (it == dist.end() || nd < it->second) dist[w] = nd, q.push({nd, w});
+    }
+  }
+  // The limb's own ring area: median over the middle of the expected length.
+  std::vector<double> ref;
+  for (int b = bins_per_limb / 4; b <= bins_per_limb / 2 && b < nb; ++b)
+    if (area[b] > 0) ref.push_back(area[b]);
+  if (ref.empty()) return 0.0;
+  std::nth_element(ref.begin(), ref.begin() + static_cast<long>(ref.size() / 2), ref.end());
+  const double limit = body_factor * ref[ref.size() / 2];
+  int end = bins_per_limb / 2;
+  while (end + 1 < nb && area[end + 1] > 0 && area[end + 1] <= limit) ++end;
+  double len = 0;
+  Vec3 prev = V.row(tip).transpose();
+  for (int b = 0; b <= end; ++b) {
+    if (area[b] <= 0) continue;
+    const Vec3 c = centroid[b] / area[b];
+    len += (c - prev).norm();
+    prev = c;
+  }
+  return len;
+}
+
+// The tip vertex of a chain ending at an end node: of the vertices of the end node and its
+// neighbour nodes, the one farthest from `from` (a node inside the limb).
+int tip_vertex(const MatX3d& V, const SkeletonGraph& g, const std::vector<int>& vertex_node,
+               const std::vector<int>& chain, int from) {
+  std::vector<char> near(g.num_nodes(), 0);
+  for (std::size_t i = chain.size() >= 3 ? chain.size() - 3 : 0; i < chain.size(); ++i) near[chain[i]] = 1;
+  int best = -1;
+  double d = -1;
+  const Vec3 o = g.positions.row(from).transpose();
+  for (std::size_t v = 0; v < vertex_node.size(); ++v)
+    if (near[vertex_node[v]] && (V.row(static_cast<long>(v)).transpose() - o).norm() > d)
+      d = (V.row(static_cast<long>(v)).transpose() - o).norm(), best = static_cast<int>(v);
+  return best;
+}
+
+std::vector<std::vector<int>> vertex_adjacency(int nv, const MatX3i& F) {
+  std::vector<std::vector<int>> adj(nv);
+  for (int f = 0; f < F.rows(); ++f)
+    for (int k = 0; k < 3; ++k) adj[F(f, k)].push_back(F(f, (k + 1) % 3)), adj[F(f, (k + 1) % 3)].push_back(F(f, k));
+  for (auto& a : adj) {
+    std::sort(a.begin(), a.end());
+    a.erase(std::unique(a.begin(), a.end()), a.end());
+  }
+  return adj;
+}
+
+// Faces whose normal turned by more than 90° from the input (slivers of the input excluded).
+std::vector<int> flipped_faces(const MatX3d& V0, const MatX3d& V, const MatX3i& F, double min_area) {
+  std::vector<int> out;
+  for (int f = 0; f < F.rows(); ++f) {
+    auto normal = [&](const MatX3d& X) {
+      const Vec3 a = X.row(F(f, 0)).transpose(), b = X.row(F(f, 1)).transpose(), c = X.row(F(f, 2)).transpose();
+      return Vec3((b - a).cross(c - a));
+    };
+    const Vec3 n0 = normal(V0);
+    if (0.5 * n0.norm() < min_area) continue;
+    if (n0.dot(normal(V)) <= 0) out.push_back(f);
+  }
+  return out;
+}
+
+// Local untangling: the vertices of flipped faces and their neighbours move to the average of
+// their neighbours, a few rounds, until no face is flipped. Folds appear where blended bone
+// transforms meet (armpits, crotch); the smoothing is confined to them.
+int untangle(const MatX3d& V0, MatX3d& V, const MatX3i& F, const std::vector<std::vector<int>>& vadj, int rounds) {
+  const double mean_area = vertex_areas(V0, F).sum() / std::max<long>(1, F.rows());
+  std::vector<int> flipped = flipped_faces(V0, V, F, 1e-3 * mean_area);
+  const int initial = static_cast<int>(flipped.size());
+  for (int r = 0; r < rounds && !flipped.empty(); ++r) {
+    std::vector<char> mark(V.rows(), 0);
+    for (const int f : flipped)
+      for (int k = 0; k < 3; ++k) {
+        mark[F(f, k)] = 1;
+        for (const int w : vadj[F(f, k)]) mark[w] = 1;
+      }
+    const MatX3d before = V;
+    for (int v = 0; v < V.rows(); ++v) {
+      if (!mark[v] || vadj[v].empty()) continue;
+      Vec3 avg = Vec3::Zero();
+      for (const int w : vadj[v]) avg += before.row(w).transpose();
+      V.row(v) = (avg / static_cast<double>(vadj[v].size())).transpose();
+    }
+    flipped = flipped_faces(V0, V, F, 1e-3 * mean_area);
+  }
+  return initial;
+}
+
+// The vertex correspondence M_S ↔ M_R as a map on the vertices: i ↦ k when k's mirror image
+// lies at i (SIS §5.2: closest point, refined among the K nearest by normal and distance).
+// Candidate pairs {i, k} are accepted greedily by their two-way cost, each vertex once, which
+// makes the map an involution wherever both sides are sampled alike; a vertex left over
+// takes its best one-way candidate.
+std::vector<int> mirror_correspondence(const MatX3d& VS, const MatX3d& NS, const MatX3d& VR, const MatX3d& NR,
+                                       const std::vector<char>& has_mirror, double h, const SymmetrizeOptions& opt) {
+  const int nv = static_cast<int>(VS.rows());
+  std::vector<int> sym(nv);
+  for (int v = 0; v < nv; ++v) sym[v] = v;
+  std::vector<int> mirrored;
+  for (int v = 0; v < nv; ++v)
+    if (has_mirror[v]) mirrored.push_back(v);
+  if (mirrored.empty()) return sym;
+  auto cost = [&](int i, int k) {  // k's image as the partner of i
+    return (VS.row(i) - VR.row(k)).norm() / h + opt.normal_weight * (1.0 - NS.row(i).dot(NR.row(k)));
+  };
+  struct Candidate {
+    double cost;
+    int i, k;
+  };
+  std::vector<int> best(nv, -1);
+  std::vector<char> done(nv, 0);
+  std::vector<int> open = mirrored, rows;
+  std::vector<double> d2;
+  // Rounds: vertices left over by one round are matched among themselves in the next.
+  for (int round = 0; round < 4 && open.size() > 1; ++round) {
+    const detail::PointTree tree(VR, open);
+    std::vector<Candidate> candidates;
+    for (const int i : open) {
+      tree.knn(VS.row(i).transpose(), static_cast<std::size_t>(opt.neighbours), rows, d2);
+      double b = std::numeric_limits<double>::infinity();
+      for (const int k : rows) {
+        const double c = cost(i, k);
+        if (round == 0 && c < b) b = c, best[i] = k;
+        candidates.push_back({c + cost(k, i), std::min(i, k), std::max(i, k)});
+      }
+    }
+    std::sort(candidates.begin(), candidates.end(), [](const Candidate& a, const Candidate& b) {
+      return a.cost != b.cost ? a.cost < b.cost : a.i != b.i ? a.i < b.i : a.k < b.k;
+    });
+    for (const Candidate& c : candidates) {
+      if (done[c.i] || done[c.k]) continue;
+      sym[c.i] = c.k, sym[c.k] = c.i;
+      done[c.i] = done[c.k] = 1;
+    }
+    std::vector<int> left;
+    for (const int i : open)
+      if (!done[i]) left.push_back(i);
+    if (left.size() == open.size()) break;
+    open.swap(left);
+  }
+  for (const int i : mirrored)
+    if (!done[i] && best[i] >= 0) sym[i] = best[i];
+  return sym;
+}
+
+}  // namespace
+
+MatX3d vertex_normals(const MatX3d& V, const MatX3i& F) {
+  MatX3d N = MatX3d::Zero(V.rows(), 3);
+  for (int f = 0; f < F.rows(); ++f) {
+    const Vec3 a = V.row(F(f, 0)).transpose(), b = V.row(F(f, 1)).transpose(), c = V.row(F(f, 2)).transpose();
+    const Vec3 n = (b - a).cross(c - a);  // length = twice the area: area weighting
+    for (int k = 0; k < 3; ++k) N.row(F(f, k)) += n.transpose();
+  }
+  for (int v = 0; v < V.rows(); ++v) {
+    const double l = N.row(v).norm();
+    if (l > 0) N.row(v) /= l;
+  }
+  return N;
+}
+
+SymmetrizeResult symmetrize(const SurfaceMesh& mesh, const SkeletonGraph& skeleton, const std::vector<int>& backbone,
+                            const std::vector<EndNodePair>& pairs, const SymmetrizeOptions& opt) {
+  Stopwatch total, clock;
+  check_inputs(mesh, skeleton);
+  if (opt.neighbours < 1 || opt.thickness_bins < 1 || opt.bone_tolerance < 0)
+    throw InvalidInput("symmetrize: neighbours and thickness_bins must be >= 1, bone_tolerance >= 0");
+  SymmetrizeResult r;
+  const MatX3d& V0 = mesh.V;
+  const MatX3i& F = mesh.F;
+  const int nv = mesh.num_vertices();
+
+  // 1. Skeleton correspondence and edits (SIS §5.1).
+  report_progress(opt.progress, "correspondence", 0);
+  r.correspondence = match_skeleton_sides(skeleton, backbone, pairs, opt.correspondence);
+  const SkeletonCorrespondence& c = r.correspondence;
+  r.warnings = c.warnings;
+  r.skeleton = symmetrize_skeleton(with_radius(skeleton, V0), c, opt.edits);
+  const KeyGraph kg = key_graph(skeleton);
+  r.bones = skeleton_bones(skeleton, kg, skeleton.normalization.length_from_unit(opt.bone_tolerance));
+  r.seconds.correspondence = clock.seconds();
+
+  // 2. Skinning: M_S follows the stretched bones, scaled across to the average thickness.
+  report_progress(opt.progress, "skinning", 0);
+  clock.restart();
+  const BoneWeights w = bone_weights(V0, F, skeleton, r.bones, opt.skinning);
+  r.bone_thickness_scale = opt.equalize_thickness
+                               ? thickness_scales(V0, skeleton, c, r.bones, w, opt.thickness_bins, opt.thickness_tolerance)
+                               : std::vector<double>(r.bones.bones.size(), 1.0);
+  const SkeletonGraph sk = with_radius(skeleton, V0);
+  // M_S for given per-chain stretch factors.
+  auto skin = [&](const std::vector<std::array<double, 2>>& k) {
+    r.skeleton = symmetrize_skeleton(sk, c, opt.edits, &k);
+    const SkeletonGraph& S = r.skeleton.skeleton;
+    std::vector<BoneTransform> T(r.bones.bones.size());
+    for (std::size_t j = 0; j < T.size(); ++j) {
+      const Bone& b = r.bones.bones[j];
+      T[j] = stretch_bone(skeleton.positions.row(b.from).transpose(), skeleton.positions.row(b.to).transpose(),
+                          S.positions.row(b.from).transpose(), S.positions.row(b.to).transpose(),
+                          r.bone_thickness_scale[j]);
+    }
+    return blend(V0, w, T);
+  };
+  std::vector<std::array<double, 2>> stretch(c.chains.size());
+  for (std::size_t k = 0; k < c.chains.size(); ++k) stretch[k] = {r.skeleton.stretch_a[k], r.skeleton.stretch_b[k]};
+  MatX3d VS = skin(stretch);
+
+  // Limb lengths as a user sees them: the skeleton's joining nodes sit wherever the contraction
+  // left them inside the body, so equal skeleton lengths leave the visible limbs unequal
+  // (measured: docs/symmetrize.md). Chains leaving the backbone are therefore corrected by the
+  // limb length measured on M_S, a few fixed-point rounds.
+  const auto vadj = vertex_adjacency(nv, F);
+  const KeyGraph& key = kg;
+  struct LimbSide {
+    int tip = -1;
+    double expected = 0;
+  };
+  std::vector<std::array<LimbSide, 2>> limbs(c.chains.size());
+  std::vector<std::array<double, 2>> limb_before(c.chains.size(), {0.0, 0.0});
+  auto measure = [&](const MatX3d& V, std::size_t k, int side) {
+    const LimbSide& l = limbs[k][side];
+    return surface_limb_length(V, vadj, vertex_areas(V, F), l.tip, l.expected, opt.edits.body_radius_factor,
+                               opt.length_bins);
+  };
+  for (std::size_t k = 0; k < c.chains.size(); ++k) {
+    const MatchedChain& ch = c.chains[k];
+    if (ch.parent >= 0 || key.degree[ch.a.back()] != 1 || key.degree[ch.b.back()] != 1) continue;
+    const auto [sa, sb] = r.skeleton.stretch_start[k];
+    limbs[k][0] = {tip_vertex(V0, skeleton, w.vertex_node, ch.a, ch.a[sa]),
+                   path_length(skeleton, std::vector<int>(ch.a.begin() + sa, ch.a.end()))};
+    limbs[k][1] = {tip_vertex(V0, skeleton, w.vertex_node, ch.b, ch.b[sb]),
+                   path_length(skeleton, std::vector<int>(ch.b.begin() + sb, ch.b.end()))};
+    for (int side = 0; side < 2; ++side) limb_before[k][side] = measure(V0, k, side);
+  }
+  if (opt.edits.equalize_lengths)
+    for (int round = 0; round < opt.length_rounds; ++round) {
+      bool changed = false;
+      for (std::size_t k = 0; k < c.chains.size(); ++k) {
+        if (limb_before[k][0] <= 0 || limb_before[k][1] <= 0) continue;
+        const double target = 0.5 * (limb_before[k][0] + limb_before[k][1]);
+        if (std::abs(limb_before[k][0] - limb_before[k][1]) <= opt.edits.length_tolerance * target) {
+          if (stretch[k][0] != 1.0 || stretch[k][1] != 1.0) stretch[k] = {1.0, 1.0}, changed = true;
+          continue;  // equal within what can be measured: leave the limbs alone
+        }
+        for (int side = 0; side < 2; ++side) {
+          const double now = measure(VS, k, side);
+          if (now <= 0) continue;
+          stretch[k][side] = std::clamp(stretch[k][side] * target / now, 0.25, 4.0);
+          changed = true;
+        }
+      }
+      if (!changed) break;
+      VS = skin(stretch);
+    }
+  r.limb_lengths_before = limb_before;
+  r.limb_lengths_after.assign(c.chains.size(), {0.0, 0.0});
+  r.seconds.skinning = clock.seconds();
+
+  // 3. The reflected shape M_R and the vertex correspondence M_S ↔ M_R (SIS §5.2).
+  report_progress(opt.progress, "reflection", 0);
+  clock.restart();
+  const SkeletonGraph& S1 = r.skeleton.skeleton;
+  const SkeletonMirror mirror(S1, c, r.bones);
+  const MatX3d NS = vertex_normals(VS, F);
+  MatX3d VR(nv, 3), NR(nv, 3);
+  std::vector<char> has_mirror(nv, 0);
+  for (int v = 0; v < nv; ++v) {
+    Vec3 image;
+    Eigen::Matrix3d M;
+    has_mirror[v] = mirror.reflect(VS.row(v).transpose(), w.heaviest[v], image, &M);
+    VR.row(v) = image.transpose();
+    NR.row(v) = (M * NS.row(v).transpose()).transpose();
+  }
+  r.symmetric_map = mirror_correspondence(VS, NS, VR, NR, has_mirror, mean_edge_length(VS, F), opt);
+  const double max_offset = skeleton.normalization.length_from_unit(opt.max_offset);
+  MatX3d targets = VS;
+  Eigen::VectorXd weight = Eigen::VectorXd::Zero(nv);
+  int violations = 0;
+  for (int i = 0; i < nv; ++i) {
+    const int j = r.symmetric_map[i];
+    if (r.symmetric_map[j] != i) ++violations;
+    if (!has_mirror[i] || !has_mirror[j]) continue;
+    if ((VS.row(i) - VR.row(j)).norm() > max_offset) continue;  // an implausible correspondence
+    targets.row(i) = 0.5 * (VS.row(i) + VR.row(j));
+    weight[i] = w.rigidity[i] * w.rigidity[i];
+    ++r.constrained_vertices;
+  }
+  r.involution_violation = static_cast<double>(violations) / nv;
+  r.seconds.reflection = clock.seconds();
+
+  // 4. Laplacian deformation towards the average (Eq. 4).
+  report_progress(opt.progress, "deformation", 0);
+  clock.restart();
+  r.mesh = mesh;
+  r.mesh.V = opt.skeleton_only ? VS : laplacian_deform(VS, F, targets, weight, opt.laplacian, &r.laplacian);
+  if (!r.mesh.V.allFinite()) throw SolverError("symmetrize: the deformation produced non-finite coordinates");
+  r.untangled_faces = untangle(V0, r.mesh.V, F, vadj, opt.untangle_rounds);
+  if (mesh.has_normals()) {
+    r.mesh.N = vertex_normals(r.mesh.V, F);
+    r.mesh.FN = F;
+  }
+  r.seconds.deformation = clock.seconds();
+  for (std::size_t k = 0; k < c.chains.size(); ++k)
+    for (int side = 0; side < 2; ++side)
+      if (limb_before[k][side] > 0) r.limb_lengths_after[k][side] = measure(r.mesh.V, k, side);
+
+  // 5. Per-pair figures before and after.
+  clock.restart();
+  std::vector<std::vector<int>> branches_before, branches_after;
+  for (std::size_t k = 0; k < c.pairs.size(); ++k)
+    for (int side = 0; side < 2; ++side)
+      branches_before.push_back(
+          shortest_path(skeleton, c.joins[k][side], side == 0 ? c.pairs[k].a_node : c.pairs[k].b_node));
+  const auto tips = tip_region_faces(mesh, skeleton, w.vertex_node, branches_before, 60);
+  const std::vector<double> sdf0 = region_sdf(mesh, tips), sdf1 = region_sdf(r.mesh, tips);
+  for (std::size_t k = 0; k < c.pairs.size(); ++k) {
+    PairMeasure m;
+    m.a_node = c.pairs[k].a_node, m.b_node = c.pairs[k].b_node;
+    m.length_a_before = path_length(skeleton, branches_before[2 * k]);
+    m.length_b_before = path_length(skeleton, branches_before[2 * k + 1]);
+    m.length_a_after = path_length(S1, branches_before[2 * k]);
+    m.length_b_after = path_length(S1, branches_before[2 * k + 1]);
+    m.sdf_a_before = sdf0[2 * k], m.sdf_b_before = sdf0[2 * k + 1];
+    m.sdf_a_after = sdf1[2 * k], m.sdf_b_after = sdf1[2 * k + 1];
+    r.pairs.push_back(m);
+  }
+  r.seconds.measures = clock.seconds();
+  r.seconds.total = total.seconds();
+  report_progress(opt.progress, "deformation", 1);
+  return r;
+}
+
+}  // namespace skelsym

@@ -1,0 +1,2 @@
+# tests of skelsym/symmetrize
+target_sources(skelsym_tests PRIVATE symmetrize_test.cpp symmetrize_tosca_test.cpp symmetrize_explore_test.cpp)

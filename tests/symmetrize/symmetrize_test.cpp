@@ -1,0 +1,214 @@
+// Symmetrization (SIS §5) on real meshes and generated figures: what the output keeps, its
+// validity, the symmetric map, thickness and length equalization, and bad input.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <set>
+
+#include "skelsym/backbone/backbone.h"
+#include "skelsym/core/exceptions.h"
+#include "skelsym/io/mesh_io.h"
+#include "skelsym/skeleton/extract_skeleton.h"
+#include "skelsym/symmetrize/symmetrize.h"
+#include "support/data_paths.h"
+#include "support/figure_generator.h"
+#include "support/symmetry_eval.h"
+
+using namespace skelsym;
+using namespace skelsym::test;
+
+namespace {
+
+struct Chain {
+  SurfaceMesh mesh;
+  BackboneResult backbone;
+  SymmetrizeResult result;
+};
+
+Chain run_chain(const SurfaceMesh& mesh, const SymmetrizeOptions& so = {}) {
+  Chain c;
+  c.mesh = mesh;
+  const SkeletonExtractionResult sk = extract_skeleton(mesh);
+  c.backbone = detect_backbone(sk.skeleton, BackboneOptions::recommended());
+  c.result = symmetrize(mesh, c.backbone.skeleton, c.backbone.path, c.backbone.pairs, so);
+  return c;
+}
+
+const LimbMeasure& limb(const std::vector<LimbMeasure>& m, int id) {
+  for (const auto& x : m)
+    if (x.limb_id == id) return x;
+  FAIL("limb " << id << " not measured");
+  return m.front();
+}
+
+// Whether the backbone paired exactly the figure's left/right limbs (else the figure tests
+// backbone detection, not symmetrization: issue #3's rate).
+bool solved(const Figure& f, const BackboneResult& b) {
+  auto limb_at = [&](const Vec3& q) {
+    int best = -1;
+    double d = 0.15 * f.size;
+    for (const Limb& l : f.limbs)
+      if ((l.tip - q).norm() < d) d = (l.tip - q).norm(), best = l.id;
+    return best;
+  };
+  std::set<std::pair<int, int>> found, expected;
+  for (const auto& p : f.pairs) expected.insert({std::min(p[0], p[1]), std::max(p[0], p[1])});
+  for (const auto& p : b.pairs) {
+    const int x = limb_at(b.skeleton.positions.row(p.a_node).transpose());
+    const int y = limb_at(b.skeleton.positions.row(p.b_node).transpose());
+    found.insert({std::min(x, y), std::max(x, y)});
+  }
+  return found == expected;
+}
+
+}  // namespace
+
+TEST_CASE("average mode keeps the input's vertices, faces and attributes", "[symmetrize]") {
+  SurfaceMesh mesh = read_mesh(shared_data("meshes/cgal/homer.off"));
+  // Texture coordinates and colours must come through untouched.
+  mesh.UV = mesh.V.leftCols<2>();
+  mesh.FUV = mesh.F;
+  mesh.VC = MatX4d::Constant(mesh.num_vertices(), 4, 0.5);
+  const Chain c = run_chain(mesh);
+  const SurfaceMesh& out = c.result.mesh;
+  REQUIRE(out.num_vertices() == mesh.num_vertices());
+  CHECK(out.F == mesh.F);
+  CHECK(out.UV == mesh.UV);
+  CHECK(out.FUV == mesh.FUV);
+  CHECK(out.VC == mesh.VC);
+  CHECK(out.V.allFinite());
+  // It did something: most vertices moved, none far (homer's limbs differ by a few %).
+  const Eigen::VectorXd moved = (out.V - mesh.V).rowwise().norm();
+  const double diag = (mesh.V.colwise().maxCoeff() - mesh.V.colwise().minCoeff()).norm();
+  CHECK((moved.array() > 1e-6 * diag).count() > mesh.num_vertices() / 2);
+  CHECK(moved.maxCoeff() < 0.1 * diag);
+  CHECK(c.result.pairs.size() == 2);
+}
+
+TEST_CASE("the same input gives the same output", "[symmetrize]") {
+  const SurfaceMesh mesh = read_mesh(shared_data("meshes/cgal/homer.off"));
+  const SkeletonExtractionResult sk = extract_skeleton(mesh);
+  const BackboneResult b = detect_backbone(sk.skeleton, BackboneOptions::recommended());
+  const SymmetrizeResult r1 = symmetrize(mesh, b.skeleton, b.path, b.pairs);
+  const SymmetrizeResult r2 = symmetrize(mesh, b.skeleton, b.path, b.pairs);
+  CHECK(r1.mesh.V == r2.mesh.V);
+  CHECK(r1.symmetric_map == r2.symmetric_map);
+}
+
+TEST_CASE("outputs of real meshes are closed manifolds without flipped faces", "[symmetrize][real][slow]") {
+  for (const char* file : {"meshes/cgal/homer.off", "meshes/tosca_5k/david0.off", "meshes/tosca_5k/michael0.off",
+                           "meshes/tosca_5k/cat0.off", "meshes/tosca_5k/centaur0.off"}) {
+    INFO(file);
+    const Chain c = run_chain(read_mesh(shared_data(file)));
+    const DeformationCheck dc = compare_faces(c.mesh, c.result.mesh);
+    CHECK(dc.closed_manifold);
+    CHECK(dc.new_degenerate == 0);
+    CHECK(dc.flipped == 0);
+    CHECK(c.result.involution_violation <= 0.05);
+  }
+}
+
+TEST_CASE("generated figures: partner limbs get one thickness and closer lengths", "[symmetrize][generated][slow]") {
+  // Humans and quadrupeds whose right limbs are 20% longer and 20% thicker than the left,
+  // posed independently; measured on the output mesh itself (support/symmetry_eval.h).
+  int pairs = 0, figures = 0;
+  double worst_thickness = 0, worst_length = 0, mean_length = 0;
+  for (std::uint32_t seed = 1; seed <= 4; ++seed)
+    for (const bool quadruped : {false, true}) {
+      FigureOptions fo = quadruped ? quadruped_preset(seed) : human_preset(seed);
+      fo.thickness_asymmetry = 0.2;
+      const Figure f = make_figure(fo);
+      const Chain c = run_chain(f.mesh);
+      REQUIRE(c.result.mesh.num_vertices() == f.mesh.num_vertices());
+      REQUIRE(c.result.mesh.F == f.mesh.F);
+      if (!solved(f, c.backbone)) continue;  // a backbone miss (issue #3), not ours to judge
+      ++figures;
+      const LimbSampling ls = sample_limbs(f);
+      const auto before = measure_limbs(ls, f.mesh), after = measure_limbs(ls, c.result.mesh);
+      for (const auto& p : f.pairs) {
+        INFO((quadruped ? "quadruped " : "human ") << seed << " pair " << p[0] << "/" << p[1]);
+        const double t0 = limb(before, p[1]).thickness / limb(before, p[0]).thickness;
+        const double t1 = limb(after, p[1]).thickness / limb(after, p[0]).thickness;
+        const double l0 = limb(before, p[1]).length / limb(before, p[0]).length;
+        const double l1 = limb(after, p[1]).length / limb(after, p[0]).length;
+        CHECK(t0 > 1.15);                      // the asymmetry is there
+        CHECK(std::abs(t1 - 1.0) <= 0.05);     // issue #4: ≤ 5% in mean thickness
+        CHECK(std::abs(l1 - 1.0) < std::abs(l0 - 1.0) / 2);  // at least halved
+        worst_thickness = std::max(worst_thickness, std::abs(t1 - 1.0));
+        worst_length = std::max(worst_length, std::abs(l1 - 1.0));
+        mean_length += std::abs(l1 - 1.0);
+        ++pairs;
+      }
+    }
+  WARN(figures << " figures solved, " << pairs << " pairs; worst thickness difference " << worst_thickness
+               << ", worst length difference " << worst_length << ", mean " << mean_length / std::max(pairs, 1));
+  CHECK(figures >= 5);
+}
+
+TEST_CASE("generated figures: equal limbs stay as they were", "[symmetrize][generated][slow]") {
+  for (std::uint32_t seed = 1; seed <= 2; ++seed) {
+    FigureOptions fo = human_preset(seed);
+    fo.length_asymmetry = 0.0;
+    fo.pose_angle_deg = 20.0;
+    const Figure f = make_figure(fo);
+    const Chain c = run_chain(f.mesh);
+    if (!solved(f, c.backbone)) continue;
+    const LimbSampling ls = sample_limbs(f);
+    const auto before = measure_limbs(ls, f.mesh), after = measure_limbs(ls, c.result.mesh);
+    for (const auto& b : before) {
+      if (b.length <= 0) continue;  // the head is too short to measure
+      INFO("seed " << seed << " limb " << b.limb_id);
+      CHECK(std::abs(limb(after, b.limb_id).length / b.length - 1.0) <= 0.01);
+      if (b.thickness > 0) CHECK(std::abs(limb(after, b.limb_id).thickness / b.thickness - 1.0) <= 0.01);
+    }
+  }
+}
+
+TEST_CASE("the symmetric map is a near-involution that maps left tips to right tips", "[symmetrize][generated]") {
+  FigureOptions fo = human_preset(3);
+  const Figure f = make_figure(fo);
+  const Chain c = run_chain(f.mesh);
+  REQUIRE(solved(f, c.backbone));
+  const std::vector<int>& m = c.result.symmetric_map;
+  REQUIRE(static_cast<int>(m.size()) == f.mesh.num_vertices());
+  CHECK(involution_violation(m) <= 0.05);
+  const LimbSampling ls = sample_limbs(f);
+  const SurfaceMesh& out = c.result.mesh;
+  for (const auto& p : f.pairs) {
+    int tip[2] = {-1, -1};
+    for (const auto& s : ls.limbs)
+      for (int side = 0; side < 2; ++side)
+        if (s.limb_id == p[side]) tip[side] = s.tip;
+    REQUIRE(tip[0] >= 0);
+    REQUIRE(tip[1] >= 0);
+    const Limb* right = f.limb(p[1]);
+    // The image of the left tip lies on the right limb's tip cap.
+    INFO("pair " << p[0] << "/" << p[1]);
+    CHECK((out.V.row(m[tip[0]]) - out.V.row(tip[1])).norm() <= 2.0 * right->radius_tip);
+  }
+}
+
+TEST_CASE("symmetrize refuses bad input with a message", "[symmetrize]") {
+  const SurfaceMesh mesh = read_mesh(shared_data("meshes/cgal/homer.off"));
+  const SkeletonExtractionResult sk = extract_skeleton(mesh);
+  const BackboneResult b = detect_backbone(sk.skeleton, BackboneOptions::recommended());
+  SurfaceMesh empty;
+  CHECK_THROWS_AS(symmetrize(empty, b.skeleton, b.path, b.pairs), InvalidInput);
+  SurfaceMesh nan = mesh;
+  nan.V(3, 1) = std::nan("");
+  CHECK_THROWS_AS(symmetrize(nan, b.skeleton, b.path, b.pairs), InvalidInput);
+  SurfaceMesh bad_index = mesh;
+  bad_index.F(0, 0) = mesh.num_vertices();
+  CHECK_THROWS_AS(symmetrize(bad_index, b.skeleton, b.path, b.pairs), InvalidInput);
+  // A skeleton of a larger mesh (samples out of range).
+  const SurfaceMesh small = read_mesh(shared_data("meshes/cgal/cactus.off"));
+  CHECK_THROWS_AS(symmetrize(small, b.skeleton, b.path, b.pairs), InvalidInput);
+  // No pairs, a backbone that is not a path, a pair naming a backbone node.
+  CHECK_THROWS_AS(symmetrize(mesh, b.skeleton, b.path, {}), InvalidInput);
+  std::vector<int> broken = b.path;
+  std::swap(broken.front(), broken.back());
+  CHECK_THROWS_AS(symmetrize(mesh, b.skeleton, broken, b.pairs), InvalidInput);
+  std::vector<EndNodePair> wrong = b.pairs;
+  wrong[0].a_node = b.path[1];
+  CHECK_THROWS_AS(symmetrize(mesh, b.skeleton, b.path, wrong), InvalidInput);
+}

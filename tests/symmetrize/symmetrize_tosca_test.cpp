@@ -1,0 +1,52 @@
+// The symmetric map against TOSCA's ground-truth mirror pairs (Kim et al. protocol: error =
+// geodesic distance / √area; a pair counts when within 0.05). Per-shape figures go to
+// docs/benchmarks.md.
+#include <catch2/catch.hpp>
+
+#include <string>
+
+#include "skelsym/backbone/backbone.h"
+#include "skelsym/io/mesh_io.h"
+#include "skelsym/skeleton/extract_skeleton.h"
+#include "skelsym/symmetrize/symmetrize.h"
+#include "support/data_paths.h"
+#include "support/symmetry_eval.h"
+
+using namespace skelsym;
+using namespace skelsym::test;
+
+namespace {
+
+SymmetryMapScore tosca_score(const std::string& shape, double* violation) {
+  const std::string base = shared_data("meshes/tosca_5k/" + shape);
+  const SurfaceMesh mesh = read_mesh(base + ".off");
+  const SkeletonExtractionResult sk = extract_skeleton(mesh);
+  const BackboneResult b = detect_backbone(sk.skeleton, BackboneOptions::recommended());
+  const SymmetrizeResult r = symmetrize(mesh, b.skeleton, b.path, b.pairs);
+  *violation = r.involution_violation;
+  return score_symmetric_map(r.mesh, r.symmetric_map, read_tosca_5k_pairs(base, mesh.num_vertices()));
+}
+
+}  // namespace
+
+TEST_CASE("TOSCA: the symmetric map against ground-truth mirror pairs", "[symmetrize][tosca][slow]") {
+  // Shapes whose backbone is detected correctly (docs/backbone.md); horse0 and wolf0 are not.
+  for (const char* shape : {"david0", "michael0", "victoria0", "cat0", "dog0", "centaur0"}) {
+    double violation = 0;
+    const SymmetryMapScore s = tosca_score(shape, &violation);
+    WARN(shape << ": " << 100 * s.fraction_within << "% within 0.05, mean " << s.mean_error << ", involution violation "
+               << 100 * violation << "%");
+    CHECK(violation <= 0.05);
+    CHECK(s.fraction_within >= 0.5);
+  }
+}
+
+TEST_CASE("TOSCA evaluation, all shapes (report)", "[.tosca-eval]") {
+  for (const char* shape : {"david0", "david1", "michael0", "victoria0", "victoria1", "cat0", "cat1", "dog0",
+                            "centaur0", "horse0", "horse5", "wolf0", "wolf1"}) {
+    double violation = 0;
+    const SymmetryMapScore s = tosca_score(shape, &violation);
+    std::printf("| %s | %.1f%% | %.4f | %.4f | %.1f%% |\n", shape, 100 * s.fraction_within, s.mean_error,
+                s.median_error, 100 * violation);
+  }
+}

@@ -1,0 +1,69 @@
+#!/usr/bin/env bash
+# End-to-end checks of skelsym-symmetrize: the whole chain on a real model, the output keeps
+# the input's vertices and faces, the report's symmetric map, given skeleton and backbone,
+# exit codes for bad input (never a signal), no output on failure, inputs never overwritten,
+# determinism across processes.
+set -u
+skeleton_tool=$1; backbone_tool=$2; tool=$3; data=$4
+work=$(mktemp -d); trap 'rm -rf "$work"' EXIT
+source "$(dirname "$0")/cli_common.sh"
+mesh="$data/meshes/cgal/homer.off"
+expect 0 "--help" -- "$tool" --help
+expect 0 "symmetrize (whole chain)" -- "$tool" "$mesh" -o "$work/out1.off" --report "$work/r1.json" --skeleton-out "$work/sym.json" -q
+expect 0 "symmetrize again" -- "$tool" "$mesh" -o "$work/out2.off" --report "$work/r2.json" -q
+cmp -s "$work/out1.off" "$work/out2.off" && passes=$((passes+1)) || { echo "FAIL determinism: outputs differ"; fails=$((fails+1)); }
+[ -s "$work/sym.obj" ] && passes=$((passes+1)) || { echo "FAIL --skeleton-out wrote no OBJ beside the JSON"; fails=$((fails+1)); }
+python3 - "$mesh" "$work/out1.off" "$work/r1.json" <<'PY' || fails=$((fails+1))
+import json, sys
+def off(path):
+    t = open(path).read().split()
+    assert t[0] == "OFF"
+    nv, nf = int(t[1]), int(t[2])
+    v = [tuple(map(float, t[4 + 3 * i: 7 + 3 * i])) for i in range(nv)]
+    at = 4 + 3 * nv
+    f = [tuple(map(int, t[at + 4 * i + 1: at + 4 * i + 4])) for i in range(nf)]
+    return v, f
+vi, fi = off(sys.argv[1]); vo, fo = off(sys.argv[2])
+assert len(vi) == len(vo), "vertex count changed"
+assert fi == fo, "face list changed"
+moved = sum(1 for a, b in zip(vi, vo) if a != b)
+assert moved > len(vi) // 2, "symmetrization moved only %d of %d vertices" % (moved, len(vi))
+d = json.load(open(sys.argv[3]))
+assert d["format"] == "skelsym-symmetrize" and d["mode"] == "average"
+m = d["symmetric_map"]
+assert len(m) == len(vi) and all(0 <= x < len(m) for x in m), "symmetric map size/range"
+bad = sum(1 for i, x in enumerate(m) if m[x] != i)
+assert bad <= 0.05 * len(m), "symmetric map is not an involution on %d of %d" % (bad, len(m))
+assert len(d["pairs"]) == 2, "expected hands and feet"
+for p in d["pairs"]:
+    assert len(p["length_before"]) == 2 and len(p["length_after"]) == 2
+assert "symmetrize" in d["seconds"] and "skeleton" in d["seconds"]
+PY
+# given skeleton and backbone
+expect 0 "skeleton" -- "$skeleton_tool" "$mesh" -o "$work/s.obj" --json "$work/s.json" -q
+expect 0 "backbone" -- "$backbone_tool" "$mesh" --skeleton "$work/s.json" -o "$work/b.json" -q
+expect 0 "symmetrize with skeleton and backbone" -- "$tool" "$mesh" --skeleton "$work/s.json" --backbone "$work/b.json" -o "$work/out3.obj" -q
+expect 1 "--backbone without --skeleton" -- "$tool" "$mesh" --backbone "$work/b.json" -o "$work/x.off"
+# a backbone report of another skeleton
+expect 0 "skeleton of another mesh" -- "$skeleton_tool" "$data/meshes/tosca_5k/david0.off" -o "$work/d.obj" --json "$work/d.json" -q
+expect 1 "backbone report does not fit" -- "$tool" "$data/meshes/tosca_5k/david0.off" --skeleton "$work/d.json" --backbone "$work/b.json" -o "$work/x.off"
+expect 1 "skeleton of another mesh" -- "$tool" "$data/meshes/tosca_5k/david0.off" --skeleton "$work/s.json" -o "$work/x.off"
+expect 1 "skeleton of a larger mesh" -- "$tool" "$mesh" --skeleton "$work/d.json" -o "$work/x.off"
+# bad input, nothing written
+expect 1 "missing mesh" -- "$tool" "$work/none.off" -o "$work/x.off"
+printf 'OFF\n3 1 0\n0 0 0\n1 0 0\n' > "$work/trunc.off"
+expect 1 "truncated mesh" -- "$tool" "$work/trunc.off" -o "$work/x.off"
+printf 'OFF\n4 2 0\n0 0 0\nnan 0 0\n0 1 0\n0 0 1\n3 0 1 2\n3 0 2 3\n' > "$work/nan.off"
+expect 1 "NaN coordinates" -- "$tool" "$work/nan.off" -o "$work/x.off"
+printf 'solid\n' > "$work/m.xyz"
+expect 1 "unknown format" -- "$tool" "$work/m.xyz" -o "$work/x.off"
+expect 1 "unknown output format" -- "$tool" "$mesh" -o "$work/x.abc"
+[ -e "$work/x.off" ] && { echo "FAIL output written on error"; fails=$((fails+1)); }
+cp "$mesh" "$work/in.off"; before=$(md5sum < "$work/in.off")
+expect 1 "output = input" -- "$tool" "$work/in.off" -o "$work/in.off"
+[ "$(md5sum < "$work/in.off")" = "$before" ] && passes=$((passes+1)) || { echo "FAIL input overwritten"; fails=$((fails+1)); }
+expect 1 "copy mode not implemented" -- "$tool" "$mesh" -o "$work/x.off" --mode copy
+expect 2 "bad mode" -- "$tool" "$mesh" -o "$work/x.off" --mode sideways
+expect 2 "no output" -- "$tool" "$mesh"
+echo "$passes passed, $fails failed"
+[ "$fails" -eq 0 ]

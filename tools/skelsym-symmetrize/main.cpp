@@ -1,0 +1,150 @@
+// skelsym-symmetrize: skeleton → backbone → intrinsic symmetrization of a triangle mesh.
+#include <cmath>
+#include <cstdio>
+#include <string>
+#include <utility>
+
+#include "skelsym/backbone/backbone.h"
+#include "skelsym/backbone/backbone_report.h"
+#include "skelsym/core/exceptions.h"
+#include "skelsym/core/stopwatch.h"
+#include "skelsym/core/version.h"
+#include "skelsym/io/atomic_file.h"
+#include "skelsym/io/mesh_io.h"
+#include "skelsym/io/skeleton_io.h"
+#include "skelsym/skeleton/extract_skeleton.h"
+#include "skelsym/symmetrize/symmetrize.h"
+#include "skelsym/symmetrize/symmetrize_report.h"
+#include "tool_common.h"
+
+namespace {
+
+// A backbone report names skeleton nodes; make sure they are this skeleton's.
+void check_report_fits(const skelsym::BackboneReport& b, const skelsym::SkeletonGraph& g, const std::string& path) {
+  const double tol = 1e-9 * g.normalization.length_from_unit(1.0);
+  auto fits = [&](int node, const skelsym::Vec3& p) {
+    return node >= 0 && node < g.num_nodes() && (g.positions.row(node).transpose() - p).norm() <= tol;
+  };
+  for (std::size_t i = 0; i < b.backbone_nodes.size(); ++i)
+    if (!fits(b.backbone_nodes[i], b.backbone_points[i]))
+      throw skelsym::InvalidInput(path + ": the backbone report does not fit this skeleton (node " +
+                                  std::to_string(b.backbone_nodes[i]) + ")");
+  for (std::size_t i = 0; i < b.pairs.size(); ++i)
+    if (!fits(b.pairs[i].a_node, b.pair_points[i][0]) || !fits(b.pairs[i].b_node, b.pair_points[i][1]))
+      throw skelsym::InvalidInput(path + ": the backbone report's pairs do not fit this skeleton");
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace skelsym;
+  CLI::App app{
+      "Restores the intrinsic reflection symmetry of an articulated shape (SIS §5): extracts the "
+      "curve skeleton, finds the backbone and the left/right end-node pairs, symmetrizes the "
+      "skeleton and deforms the surface to match, averaging the two sides. The output keeps the "
+      "input's vertices (count and order), faces and attributes.",
+      "skelsym-symmetrize"};
+  tool::add_version_flag(app);
+  std::string input, output, skeleton_path, backbone_path, report_path, skeleton_out, mode = "average";
+  bool quiet = false;
+  SymmetrizeOptions opt;
+  BackboneOptions bopt = BackboneOptions::recommended();
+  SkeletonExtractionOptions sk;
+  app.add_option("input", input, "input mesh (OBJ, OFF, PLY, STL)")->required();
+  app.add_option("-o,--output", output, "symmetrized mesh; format from the extension")->required();
+  app.add_option("--seed", bopt.genetic.seed, "seed of the genetic backbone search")->capture_default_str();
+  app.add_option("--skeleton", skeleton_path, "skeleton JSON from skelsym-skeleton (default: extract it)");
+  app.add_option("--backbone", backbone_path, "backbone report from skelsym-backbone (needs --skeleton)");
+  app.add_option("--report", report_path, "symmetrization report (.json), with the symmetric vertex map");
+  app.add_option("--skeleton-out", skeleton_out, "symmetrized skeleton (.json; an .obj is written beside it)");
+  app.add_option("--mode", mode, "average (copy: not yet available)")->capture_default_str()
+      ->check(CLI::IsMember({"average", "copy"}));
+  app.add_flag("-q,--quiet", quiet, "print errors only");
+  auto* sg = app.add_option_group("Symmetrization", "SIS §5");
+  sg->add_option("--w-l", opt.laplacian.w_L, "w_L, weight of the Laplacian coordinates (Eq. 4)")->capture_default_str();
+  sg->add_option("--bone-tolerance", opt.bone_tolerance, "RDP tolerance of the bones, unit-cube units")
+      ->capture_default_str();
+  sg->add_flag("!--no-thickness", opt.equalize_thickness, "do not average the thickness of partner bones");
+  sg->add_flag("!--no-move-joins", opt.edits.move_joins, "keep the joining nodes where they are");
+  sg->add_flag("--skeleton-only", opt.skeleton_only, "skinning only, no Laplacian averaging");
+  auto* ex = app.add_option_group("Skeleton", "when the skeleton is extracted here (see skelsym-skeleton)");
+  ex->add_flag("--largest-component", sk.repair.keep_largest_component, "keep the largest component");
+  ex->add_option("--prune-length", sk.prune.min_branch_length, "prune end branches shorter than this")
+      ->capture_default_str();
+
+  return tool::run(app, argc, argv, [&] {
+    if (mode == "copy") throw InvalidInput("--mode copy is not implemented yet (see docs/symmetrize.md)");
+    if (!backbone_path.empty() && skeleton_path.empty())
+      throw InvalidInput("--backbone needs --skeleton (the report names that skeleton's nodes)");
+    for (const std::string& out : {output, report_path, skeleton_out}) {
+      if (out.empty()) continue;
+      ensure_not_same_file(out, input);
+      if (!skeleton_path.empty()) ensure_not_same_file(out, skeleton_path);
+      if (!backbone_path.empty()) ensure_not_same_file(out, backbone_path);
+    }
+    const auto progress = tool::stderr_progress(app.get_name(), quiet);
+    sk.progress = progress;
+    opt.progress = progress;
+    Stopwatch clock;
+    const SurfaceMesh mesh = read_mesh(input);
+    const double read_seconds = clock.seconds();
+    clock.restart();
+    SkeletonGraph skeleton;
+    if (skeleton_path.empty()) {
+      skeleton = extract_skeleton(mesh, sk, input).skeleton;
+    } else {
+      SkeletonFile file = read_skeleton_file(skeleton_path);
+      if (file.info.source_vertices >= 0 && file.info.source_vertices != mesh.num_vertices())
+        throw InvalidInput(skeleton_path + ": skeleton of a mesh with " + std::to_string(file.info.source_vertices) +
+                           " vertices, but " + input + " has " + std::to_string(mesh.num_vertices()));
+      skeleton = std::move(file.skeleton);
+    }
+    const double skeleton_seconds = clock.seconds();
+    clock.restart();
+    std::vector<int> backbone;
+    std::vector<EndNodePair> pairs;
+    bool confident = true;
+    if (backbone_path.empty()) {
+      const BackboneResult b = detect_backbone(skeleton, bopt);
+      backbone = b.path, pairs = b.pairs, confident = b.confident;
+      skeleton = b.skeleton;  // the skeleton the ids refer to
+    } else {
+      const BackboneReport b = read_backbone_report(backbone_path);
+      check_report_fits(b, skeleton, backbone_path);
+      backbone = b.backbone_nodes, pairs = b.pairs, confident = b.confident;
+    }
+    const double backbone_seconds = clock.seconds();
+    const SymmetrizeResult r = symmetrize(mesh, skeleton, backbone, pairs, opt);
+    clock.restart();
+    MeshWriteReport wr;
+    write_mesh(output, r.mesh, {}, &wr);
+    if (!skeleton_out.empty()) {
+      std::string obj = skeleton_out;
+      const auto dot = obj.rfind('.');
+      obj = (dot == std::string::npos ? obj : obj.substr(0, dot)) + ".obj";
+      write_skeleton(obj, skeleton_out, r.skeleton.skeleton);
+    }
+    const double write_seconds = clock.seconds();
+    if (!report_path.empty()) {
+      SymmetrizeReportInfo info;
+      info.input_path = input, info.output_path = output;
+      info.skeleton_path = skeleton_path, info.backbone_path = backbone_path;
+      info.generator = std::string("skelsym-symmetrize ") + version();
+      info.seed = bopt.genetic.seed;
+      info.mode = mode;
+      info.seconds = {{"read", read_seconds}, {"skeleton", skeleton_seconds}, {"backbone", backbone_seconds},
+                      {"write", write_seconds}};
+      write_symmetrize_report(report_path, r, skeleton, opt, info);
+    }
+    if (!quiet) {
+      if (!confident) std::fprintf(stderr, "skelsym-symmetrize: warning: the backbone detection was weak\n");
+      for (const auto& w : r.warnings) std::fprintf(stderr, "skelsym-symmetrize: warning: %s\n", w.c_str());
+      for (const auto& w : wr.warnings) std::fprintf(stderr, "skelsym-symmetrize: warning: %s\n", w.c_str());
+      std::printf("%s: %zu pairs, %zu chains, %d vertices | map involution violation %.1f%% | seconds: skeleton "
+                  "%.2f, backbone %.2f, symmetrize %.2f\n",
+                  output.c_str(), r.pairs.size(), r.correspondence.chains.size(), r.mesh.num_vertices(),
+                  100.0 * r.involution_violation, skeleton_seconds, backbone_seconds, r.seconds.total);
+    }
+    return 0;
+  });
+}
