@@ -1,6 +1,7 @@
 #pragma once
 // Helpers shared by the benchmark programs.
 
+#include <algorithm>
 #include <array>
 #include <map>
 #include <utility>
@@ -9,6 +10,13 @@
 #include "skelsym/core/surface_mesh.h"
 
 namespace skelsym::bench {
+
+/// Median of the values (0 for none).
+inline double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n == 0 ? 0.0 : (n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]));
+}
 
 // 1-to-4 midpoint subdivision: same surface, 4x the faces (to reach ~100k vertices).
 inline SurfaceMesh subdivide(const SurfaceMesh& m) {

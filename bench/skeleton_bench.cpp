@@ -32,15 +32,10 @@
 namespace {
 
 using namespace skelsym;
+using bench::median;
 using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
 using CgalMesh = CGAL::Surface_mesh<Kernel::Point_3>;
 using CgalSkeleton = CGAL::Mean_curvature_flow_skeletonization<CgalMesh>::Skeleton;
-
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  const std::size_t n = v.size();
-  return n == 0 ? 0.0 : (n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]));
-}
 
 
 CgalMesh to_cgal(const SurfaceMesh& m) {

@@ -19,14 +19,9 @@
 #include "skelsym/symmetrize/symmetrize.h"
 
 using namespace skelsym;
+using bench::median;
 
 namespace {
-
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  const std::size_t n = v.size();
-  return n == 0 ? 0.0 : (n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]));
-}
 
 // The reference: factor −Δ + εI (SPD) once and solve for x, y, z.
 double cholesky_seconds(const SurfaceMesh& m) {
