@@ -37,6 +37,58 @@ int side_of_path(const SkeletonGraph& g, const HangingSubtrees& split,
   return 0;
 }
 
+// The taper profile of end node i's branch from its joining node j on P: mean skeleton radius
+// per arc-length bin from j to the tip, over the mean of the outer half. Empty when the skeleton
+// has no radii or the branch has no length.
+std::vector<double> taper_profile(const EndNodeContext& ctx, int i, int j, int bins) {
+  const SkeletonGraph& g = *ctx.skeleton;
+  if (g.radius.size() != g.num_nodes() || bins < 2) return {};
+  // ctx.end_node_parent[i] is the shortest-path tree rooted at end node i, so walking parents
+  // from j reaches the tip along the branch.
+  const std::vector<int>& parent = ctx.end_node_parent[static_cast<std::size_t>(i)];
+  const int tip = ctx.end_nodes[static_cast<std::size_t>(i)];
+  std::vector<double> s, r;
+  double arc = 0.0;
+  for (int u = j;; u = parent[static_cast<std::size_t>(u)]) {
+    s.push_back(arc);
+    r.push_back(g.radius(u));
+    if (u == tip || parent[static_cast<std::size_t>(u)] < 0) break;
+    arc += edge_length(g, u, parent[static_cast<std::size_t>(u)]);
+  }
+  if (!(arc > 0.0)) return {};
+  std::vector<double> sum(static_cast<std::size_t>(bins), 0.0), count(static_cast<std::size_t>(bins), 0.0);
+  for (std::size_t k = 0; k < s.size(); ++k) {
+    const int b = std::min(bins - 1, static_cast<int>(bins * s[k] / arc));
+    sum[static_cast<std::size_t>(b)] += r[k];
+    count[static_cast<std::size_t>(b)] += 1.0;
+  }
+  std::vector<double> profile(static_cast<std::size_t>(bins));
+  for (int b = 0; b < bins; ++b) {
+    if (count[static_cast<std::size_t>(b)] > 0.0) {
+      profile[static_cast<std::size_t>(b)] = sum[static_cast<std::size_t>(b)] / count[static_cast<std::size_t>(b)];
+      continue;
+    }
+    // A bin no node falls in (a long edge): the radius interpolated at its centre.
+    const double at = (b + 0.5) * arc / bins;
+    std::size_t k = 1;
+    while (k + 1 < s.size() && s[k] < at) ++k;
+    const double t = s[k] > s[k - 1] ? std::clamp((at - s[k - 1]) / (s[k] - s[k - 1]), 0.0, 1.0) : 0.0;
+    profile[static_cast<std::size_t>(b)] = r[k - 1] + t * (r[k] - r[k - 1]);
+  }
+  double outer = 0.0;
+  for (int b = bins / 2; b < bins; ++b) outer += profile[static_cast<std::size_t>(b)];
+  outer /= bins - bins / 2;
+  if (!(outer > 0.0)) return {};
+  for (double& v : profile) v /= outer;
+  return profile;
+}
+
+double profile_difference(const std::vector<double>& a, const std::vector<double>& b) {
+  double d = 0.0;
+  for (std::size_t k = 0; k < a.size(); ++k) d += relative_difference(a[k], b[k]);
+  return d / static_cast<double>(a.size());
+}
+
 }  // namespace
 
 EndNodeContext make_end_node_context(const SkeletonGraph& skeleton, const AffinityOptions& options) {
@@ -126,6 +178,20 @@ NodeAffinity node_affinity(const EndNodeContext& ctx, const std::vector<int>& pa
     out.on_path[static_cast<std::size_t>(i)] = out.split.path_position[static_cast<std::size_t>(ei)] >= 0;
     out.K(i, i) = out.on_path[static_cast<std::size_t>(i)] ? 1.0 : options.self_affinity;  // A.2
   }
+  // Taper profiles of the branches off P, computed when first needed.
+  const bool use_profile = options.sigma_r > 0.0;
+  std::vector<std::vector<double>> profile(static_cast<std::size_t>(n));
+  std::vector<char> has_profile(static_cast<std::size_t>(n), 0);
+  auto profile_of = [&](int i) -> const std::vector<double>& {
+    if (!has_profile[static_cast<std::size_t>(i)]) {
+      const int e = ctx.end_nodes[static_cast<std::size_t>(i)];
+      profile[static_cast<std::size_t>(i)] =
+          taper_profile(ctx, i, out.split.joining_node[static_cast<std::size_t>(e)], options.profile_bins);
+      has_profile[static_cast<std::size_t>(i)] = 1;
+    }
+    return profile[static_cast<std::size_t>(i)];
+  };
+
   for (int i = 0; i < n; ++i) {
     if (out.on_path[static_cast<std::size_t>(i)]) continue;
     const int ei = ctx.end_nodes[static_cast<std::size_t>(i)];
@@ -147,11 +213,26 @@ NodeAffinity node_affinity(const EndNodeContext& ctx, const std::vector<int>& pa
       if (!(d_b < options.cutoff * options.sigma_b) || !(d_l < options.cutoff * options.sigma_l)) continue;
       double c = gauss(d_b, options.sigma_b) + gauss(d_l, options.sigma_l);
       int terms = 2;
-      if (use_sdf && std::isfinite(ctx.sdf(i)) && std::isfinite(ctx.sdf(j))) {
-        const double d_s = std::abs(ctx.sdf(i) - ctx.sdf(j));
-        if (!(d_s < options.cutoff * sigma_s)) continue;
-        c += gauss(d_s, sigma_s);
-        ++terms;
+      if (std::isfinite(ctx.sdf(i)) && std::isfinite(ctx.sdf(j))) {
+        if (options.max_sdf_relative_difference > 0.0 &&
+            !(relative_difference(ctx.sdf(i), ctx.sdf(j)) < options.max_sdf_relative_difference))
+          continue;
+        if (use_sdf) {
+          const double d_s = std::abs(ctx.sdf(i) - ctx.sdf(j));
+          if (!(d_s < options.cutoff * sigma_s)) continue;
+          c += gauss(d_s, sigma_s);
+          ++terms;
+        }
+      }
+      if (use_profile) {
+        const std::vector<double>& pi = profile_of(i);
+        const std::vector<double>& pj = profile_of(j);
+        if (!pi.empty() && pi.size() == pj.size()) {
+          const double d_r = profile_difference(pi, pj);
+          if (!(d_r < options.cutoff * options.sigma_r)) continue;
+          c += gauss(d_r, options.sigma_r);
+          ++terms;
+        }
       }
       out.K(i, j) = out.K(j, i) = c / terms;
     }

@@ -67,6 +67,8 @@ void write_backbone_report(const std::string& path, const BackboneResult& r,
   const auto& a = options.affinity;
   doc["options"] = {{"sigma_b", a.sigma_b}, {"sigma_l", a.sigma_l}, {"sigma_s", a.sigma_s},
                     {"sigma_d", a.sigma_d}, {"self_affinity", a.self_affinity}, {"knn", a.knn},
+                    {"max_stem", a.max_stem}, {"sigma_r", a.sigma_r}, {"profile_bins", a.profile_bins},
+                    {"max_sdf_relative_difference", a.max_sdf_relative_difference},
                     {"sigma_p", options.score.sigma_p}, {"segment_length", options.score.segment_length},
                     {"population", options.genetic.population}, {"generations", options.genetic.generations},
                     {"contract_inner_branches", options.contract_inner_branches}};

@@ -69,7 +69,7 @@ TEST_CASE("generated figures with asymmetric, independently posed limbs are solv
       else WARN((quadruped ? "quadruped " : "human ") << o.why);
     }
   INFO(solved << " of " << total << " solved");
-  // Measured 45 of 48 (docs/backbone.md); issue #3's target is 95%, not reached yet: the
-  // remaining failures are tail-vs-hind-leg confusions. This guards the level reached.
-  CHECK(solved >= 0.90 * total);
+  // Issue #3: at least 95%. Measured 48 of 48 with the recommended options (45 of 48 before
+  // the taper-profile term, docs/backbone.md).
+  CHECK(solved >= 0.95 * total);
 }

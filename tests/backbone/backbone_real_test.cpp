@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <functional>
+#include <limits>
 #include <map>
 #include <set>
 #include <string>
@@ -14,6 +15,7 @@
 #include "skelsym/skeleton/extract_skeleton.h"
 #include "skelsym/skeleton/key_graph.h"
 #include "support/data_paths.h"
+#include "support/symmetry_eval.h"
 #include "support/tip_labels.h"
 
 using namespace skelsym;
@@ -101,5 +103,43 @@ TEST_CASE("quadrupeds: front legs and hind legs paired, head and tail unpaired",
            {"meshes/tosca_5k/cat0.off", 1}, {"meshes/tosca_5k/dog0.off", 1}}) {
     const SurfaceMesh mesh = read_mesh(shared_data(file));
     check_pairs(file, quadruped_labels(mesh, axis), bounding_box_diagonal(mesh.V), expected);
+  }
+}
+
+TEST_CASE("TOSCA: every reported pair is a ground-truth mirror pair, limbs all paired", "[backbone][real][tosca][slow]") {
+  // Labels from the data set rather than from rules: the ground-truth self-symmetry samples of
+  // tosca_5k (SOURCES.md). A pair (a, b) is right when the mirror of one tip lands within 5% of
+  // the diagonal of the other; the mirror of a point is the partner of its nearest sample.
+  // Every model has at least its limb pairs (humans hands and feet, quadrupeds front and hind
+  // legs, the centaur also arms); ears may be paired too when the skeleton has both.
+  const std::vector<std::pair<std::string, int>> shapes = {
+      {"cat0", 2},      {"cat1", 2},      {"centaur0", 3},  {"david0", 2},      {"david1", 2},
+      {"dog0", 2},      {"horse0", 2},    {"horse5", 2},    {"michael0", 2},    {"victoria0", 2},
+      {"victoria1", 2}, {"wolf0", 2},     {"wolf1", 2},     {"8_gorilla_01", 2}, {"8_man_01", 2},
+      {"8_woman_01", 2}};
+  for (const auto& [name, min_pairs] : shapes) {
+    INFO(name);
+    const std::string base = shared_data("meshes/tosca_5k/" + name);
+    const SurfaceMesh mesh = read_mesh(base + ".off");
+    const auto truth = skelsym::test::read_tosca_5k_pairs(base, mesh.num_vertices());
+    const double diagonal = bounding_box_diagonal(mesh.V);
+    auto mirror = [&](const Vec3& p) {
+      double best = std::numeric_limits<double>::infinity();
+      int partner = -1;
+      for (const auto& t : truth) {
+        const double d = (mesh.V.row(t[0]).transpose() - p).norm();
+        if (d < best) best = d, partner = t[1];
+      }
+      return Vec3(mesh.V.row(partner).transpose());
+    };
+    const BackboneResult r = detect_backbone(extract_skeleton(mesh).skeleton, BackboneOptions::recommended());
+    CHECK(static_cast<int>(r.pairs.size()) >= min_pairs);
+    for (const auto& p : r.pairs) {
+      const Vec3 a = r.skeleton.positions.row(p.a_node).transpose();
+      const Vec3 b = r.skeleton.positions.row(p.b_node).transpose();
+      const double error = std::min((mirror(a) - b).norm(), (mirror(b) - a).norm()) / diagonal;
+      INFO("pair at " << a.transpose() << " / " << b.transpose() << " (K_p " << p.affinity << ")");
+      CHECK(error < 0.05);
+    }
   }
 }

@@ -34,12 +34,18 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"auto", "genetic", "exhaustive"}));
   app.add_option("--solver", solver, "graph matching: auto | fgm | spectral-ipfp | exact")->capture_default_str()
       ->check(CLI::IsMember({"auto", "fgm", "spectral-ipfp", "ipfp", "exact"}));
-  app.add_flag("--paper", paper, "the paper's reading: σ_b 0.04, no stem relaxation (unless given)");
+  app.add_flag("--paper", paper,
+               "the paper's reading: σ_b 0.04, no stem relaxation, no taper term, no relative SDF cut-off (unless given)");
   app.add_flag("-q,--quiet", quiet, "print errors only");
   auto* af = app.add_option_group("Affinity", "node and edge affinities (SIS §4.1), unit-cube units");
   CLI::Option* sigma_b_flag = af->add_option("--sigma-b", opt.affinity.sigma_b, "σ_b joining-position tolerance (paper 0.04)")->capture_default_str();
   af->add_option("--sigma-l", opt.affinity.sigma_l, "σ_l branch-length tolerance")->capture_default_str();
   af->add_option("--sigma-s", opt.affinity.sigma_s, "σ_s SDF tolerance; 0 = γ")->capture_default_str();
+  CLI::Option* sigma_r_flag = af->add_option("--sigma-r", opt.affinity.sigma_r,
+                 "σ_r branch taper-profile tolerance (not in the paper; 0 = off)")->capture_default_str();
+  CLI::Option* sdf_rel_flag = af->add_option("--max-sdf-difference", opt.affinity.max_sdf_relative_difference,
+                 "end nodes whose SDF differ by this relative amount or more cannot match (not in the paper; 0 = off)")
+      ->capture_default_str();
   af->add_option("--sigma-d", opt.affinity.sigma_d, "σ_d path-length tolerance")->capture_default_str();
   af->add_option("--sigma-p", opt.score.sigma_p, "σ_p unused-segment penalty")->capture_default_str();
   af->add_option("--self-affinity", opt.affinity.self_affinity, "K_p of an unpaired end node")->capture_default_str();
@@ -63,6 +69,8 @@ int main(int argc, char** argv) {
       if (sigma_b_flag->count() == 0) opt.affinity.sigma_b = p.affinity.sigma_b;
       if (contract_flag->count() == 0) opt.contract_inner_branches = p.contract_inner_branches;
       opt.affinity.max_stem = p.affinity.max_stem;
+      if (sigma_r_flag->count() == 0) opt.affinity.sigma_r = p.affinity.sigma_r;
+      if (sdf_rel_flag->count() == 0) opt.affinity.max_sdf_relative_difference = p.affinity.max_sdf_relative_difference;
     }
     opt.search = search == "genetic" ? SearchMode::Genetic
                  : search == "exhaustive" ? SearchMode::Exhaustive : SearchMode::Auto;

@@ -31,6 +31,20 @@ struct AffinityOptions {
   /// when their paths to P part within this distance of P (unit-cube units) — hind legs that
   /// reach the spine through a short pelvis stem. Measured effect: docs/backbone.md.
   double max_stem = 0.0;
+  /// Deviation (0 = off, the paper): tolerance σ_r of a fourth similarity term, the taper
+  /// profile d_r of the two branches from their joining positions on P to the tips. A branch's
+  /// profile is its skeleton radius averaged in `profile_bins` arc-length bins, divided by the
+  /// mean of its outer half, so that a uniformly thicker limb has the same profile (thickness
+  /// is the SDF term's job); d_r is the mean over bins of the relative difference. It separates
+  /// a tail, whose branch starts in the thick rump when P leaves the spine through a leg, from
+  /// a leg of the same length and tip thickness (docs/backbone.md).
+  double sigma_r = 0.0;
+  int profile_bins = 4;
+  /// Deviation (0 = off, the paper): two end nodes whose mean SDF differ by this relative
+  /// amount or more, |s_i − s_j| / (s_i + s_j), cannot match. The paper's cut-off 2σ_s = 2γ is
+  /// absolute, and γ (the mean difference over all end-node pairs) is inflated by a thick head
+  /// or tail, so that it lets an ear match a muzzle 1.6–2.4 times thicker (docs/backbone.md).
+  double max_sdf_relative_difference = 0.0;
 };
 
 /// What does not depend on the candidate path: end nodes, their geodesic distances, SDF, the
