@@ -7,6 +7,7 @@
 // Skeletons: stick figures built here (a spine with limb pairs, each limb 20-30% longer on the
 // right and bent at random), so that the end-node count is exact.
 #include <algorithm>
+#include <limits>
 #include <cstdio>
 #include <cstdlib>
 #include <random>
@@ -27,19 +28,21 @@ double median(std::vector<double> v) {
   return v.empty() ? 0.0 : (v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]));
 }
 
-int add_chain(SkeletonGraph& g, std::vector<Vec3>& P, std::vector<std::array<int, 2>>& E, int from,
-              Vec3 dir, double step, int count, std::mt19937& rng) {
+// Appends a chain of `count` nodes; radii go linearly from r0 to r1 (the skeleton stage always
+// gives radii and end-node SDF, so that the timed affinities include the taper and SDF terms).
+int add_chain(std::vector<double>& R, std::vector<Vec3>& P, std::vector<std::array<int, 2>>& E, int from,
+              Vec3 dir, double step, int count, std::mt19937& rng, double r0, double r1) {
   int prev = from;
   Vec3 p = P[static_cast<std::size_t>(from)];
   for (int k = 0; k < count; ++k) {
     dir += 0.05 * Vec3(static_cast<double>(rng() % 200) / 100.0 - 1.0, static_cast<double>(rng() % 200) / 100.0 - 1.0, 0.0);
     p += step * dir.normalized();
     P.push_back(p);
+    R.push_back(r0 + (r1 - r0) * (count > 1 ? static_cast<double>(k) / (count - 1) : 1.0));
     const int id = static_cast<int>(P.size()) - 1;
     E.push_back({prev, id});
     prev = id;
   }
-  (void)g;
   return prev;
 }
 
@@ -50,23 +53,33 @@ SkeletonGraph stick_figure(int pairs, int forks, bool extra, std::uint32_t seed)
   std::mt19937 rng(seed);
   SkeletonGraph g;
   std::vector<Vec3> P{Vec3(0.5, 0.05, 0.5)};
+  std::vector<double> R{0.06};
   std::vector<std::array<int, 2>> E;
-  int spine = add_chain(g, P, E, 0, Vec3(0, 1, 0), 0.9 / (10.0 * (pairs + 1)), 5, rng);  // tail end
-  if (extra) add_chain(g, P, E, spine, Vec3(0.2, -0.5, 1), 0.01, 8, rng);  // an unpaired limb
+  const double spine_step = 0.9 / (10.0 * (pairs + 1));
+  int spine = add_chain(R, P, E, 0, Vec3(0, 1, 0), spine_step, 5, rng, 0.06, 0.08);  // tail end
+  if (extra) add_chain(R, P, E, spine, Vec3(0.2, -0.5, 1), 0.01, 8, rng, 0.03, 0.02);  // an unpaired limb
   for (int k = 0; k < pairs; ++k) {
     const double asym = 1.2 + 0.1 * static_cast<double>(rng() % 100) / 100.0;
     for (const int side : {-1, 1}) {
       const double step = side < 0 ? 0.012 : 0.012 * asym;
-      const int tip = add_chain(g, P, E, spine, Vec3(side, 0.1, 0), step, 12, rng);
-      for (int f = 0; f < forks; ++f) add_chain(g, P, E, tip - 4, Vec3(side, -0.6 - 0.3 * f, 0), step, 5, rng);
+      const int tip = add_chain(R, P, E, spine, Vec3(side, 0.1, 0), step, 12, rng, 0.05, 0.03);
+      for (int f = 0; f < forks; ++f)
+        add_chain(R, P, E, tip - 4, Vec3(side, -0.6 - 0.3 * f, 0), step, 5, rng, 0.03, 0.02);
     }
-    spine = add_chain(g, P, E, spine, Vec3(0, 1, 0), 0.9 / (10.0 * (pairs + 1)), 10, rng);
+    spine = add_chain(R, P, E, spine, Vec3(0, 1, 0), spine_step, 10, rng, 0.08, 0.08);
   }
-  add_chain(g, P, E, spine, Vec3(0, 1, 0), 0.02, 5, rng);  // head
+  add_chain(R, P, E, spine, Vec3(0, 1, 0), 0.02, 5, rng, 0.06, 0.05);  // head
   g.positions.resize(static_cast<Eigen::Index>(P.size()), 3);
   for (std::size_t i = 0; i < P.size(); ++i) g.positions.row(static_cast<Eigen::Index>(i)) = P[i].transpose();
   for (auto e : E) g.edges.push_back({std::min(e[0], e[1]), std::max(e[0], e[1])});
   std::sort(g.edges.begin(), g.edges.end());
+  g.radius = Eigen::Map<const Eigen::VectorXd>(R.data(), static_cast<Eigen::Index>(R.size()));
+  // SDF at end nodes only, as the skeleton stage computes it: about the diameter there.
+  std::vector<int> degree(P.size(), 0);
+  for (const auto& e : g.edges) ++degree[static_cast<std::size_t>(e[0])], ++degree[static_cast<std::size_t>(e[1])];
+  g.sdf = Eigen::VectorXd::Constant(static_cast<Eigen::Index>(P.size()), std::numeric_limits<double>::quiet_NaN());
+  for (std::size_t i = 0; i < P.size(); ++i)
+    if (degree[i] == 1) g.sdf(static_cast<Eigen::Index>(i)) = 2.0 * R[i];
   g.normalization.scale = 1.0;
   return g;
 }
