@@ -14,6 +14,12 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE RelWithChecks CACHE STRING "Build type" FORCE)
 endif()
 set(CMAKE_CXX_FLAGS_RELWITHCHECKS "-O2 -g0" CACHE STRING "O2 with assertions on")
+# project() already creates an *empty* cache entry for the flags of the build type given on the
+# command line (-DCMAKE_BUILD_TYPE=RelWithChecks on a fresh configure), which the set() above
+# does not override: that build was silently -O0 (measured 4x slower symmetrization).
+if(CMAKE_CXX_FLAGS_RELWITHCHECKS STREQUAL "")
+  set(CMAKE_CXX_FLAGS_RELWITHCHECKS "-O2 -g0" CACHE STRING "O2 with assertions on" FORCE)
+endif()
 
 option(SKELSYM_BUILD_TESTS "Build the test suite" ON)
 option(SKELSYM_BUILD_TOOLS "Build the command-line tools" ON)
