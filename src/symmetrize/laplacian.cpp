@@ -4,12 +4,30 @@
 #include <vector>
 
 #include <Eigen/Geometry>
+#include <Eigen/OrderingMethods>
 #include <Eigen/SparseCholesky>
 
 #include "skelsym/core/exceptions.h"
 #include "skelsym/core/stopwatch.h"
 
 namespace skelsym {
+namespace {
+
+// Approximate minimum degree ordering of a matrix whose pattern is already symmetric, as
+// SimplicialLDLT hands it over (the full matrix expanded from one triangle). Eigen's
+// AMDOrdering first forms the pattern of A + Aᵀ, which is then A's own pattern: AMD reads
+// only the pattern, so skipping that step gives the same permutation. It took about a third of
+// the deformation stage (perf, man.off).
+struct SymmetricPatternAmd {
+  using PermutationType = Eigen::PermutationMatrix<Eigen::Dynamic, Eigen::Dynamic, int>;
+  template <typename MatrixType>
+  void operator()(const MatrixType& symmetric, PermutationType& perm) {
+    Eigen::SparseMatrix<double, Eigen::ColMajor, int> work = symmetric;  // AMD overwrites its input
+    Eigen::internal::minimum_degree_ordering(work, perm);
+  }
+};
+
+}  // namespace
 
 Eigen::SparseMatrix<double> cotangent_laplacian(const MatX3d& V, const MatX3i& F) {
   const int n = static_cast<int>(V.rows());
@@ -46,15 +64,18 @@ MatX3d laplacian_deform(const MatX3d& V, const MatX3i& F, const MatX3d& targets,
   Stopwatch clock;
   const Eigen::SparseMatrix<double> D = cotangent_laplacian(V, F);
   const Eigen::MatrixXd delta = D * Eigen::MatrixXd(V);  // Laplacian coordinates of V
-  Eigen::SparseMatrix<double> A = D.transpose() * D;
+  // Δ is symmetric (each weight is inserted at (i, j) and (j, i)), so ΔᵀΔ = ΔΔ and Δᵀx = Δx;
+  // the column-major product skips the transposed copy Eigen makes for Δᵀ (measured 2-3x
+  // faster, same values).
+  Eigen::SparseMatrix<double> A = D * D;
   Eigen::VectorXd w = weights.array() + opt.regularization;
   for (long i = 0; i < n; ++i) A.coeffRef(i, i) += w[i];
   A.makeCompressed();
-  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> solver(A);
+  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>, Eigen::Lower, SymmetricPatternAmd> solver(A);
   if (solver.info() != Eigen::Success) throw SolverError("laplacian_deform: factorization failed");
   const double factor_seconds = clock.seconds();
   clock.restart();
-  const Eigen::MatrixXd rhs = opt.w_L * (D.transpose() * delta) + w.asDiagonal() * Eigen::MatrixXd(targets);
+  const Eigen::MatrixXd rhs = opt.w_L * (D * delta) + w.asDiagonal() * Eigen::MatrixXd(targets);
   const Eigen::MatrixXd X = solver.solve(rhs);
   if (solver.info() != Eigen::Success || !X.allFinite()) throw SolverError("laplacian_deform: solve failed");
   if (stats) *stats = {factor_seconds, clock.seconds(), A.nonZeros()};
