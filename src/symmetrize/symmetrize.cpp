@@ -4,7 +4,6 @@
 #include <cmath>
 #include <limits>
 #include <queue>
-#include <unordered_map>
 
 #include <Eigen/Geometry>
 
@@ -191,16 +190,27 @@ Eigen::VectorXd vertex_areas(const MatX3d& V, const MatX3i& F) {
 // length is the polyline through the ring centroids from the tip to the last ring before that
 // jump (so it follows the axis through bends and needs no skeleton). `expected` (the skeleton
 // length of the limb) sets the bin width and how far to look.
+struct LimbSearchScratch {
+  std::vector<double> distance;  // #V, +inf between searches
+  std::vector<int> touched;
+};
+
 double surface_limb_length(const MatX3d& V, const std::vector<std::vector<int>>& vadj, const Eigen::VectorXd& varea,
-                           int tip, double expected, double body_factor, int bins_per_limb) {
+                           int tip, double expected, double body_factor, int bins_per_limb,
+                           LimbSearchScratch& scratch) {
   if (expected <= 0 || tip < 0) return 0.0;
   const double bin = expected / bins_per_limb;
   const double max_dist = 2.0 * expected;
   const int nb = static_cast<int>(std::ceil(max_dist / bin));
-  std::unordered_map<int, double> dist;
+  // A dense distance array (reset over the touched vertices only): the search stays on the
+  // limb, but a hash map of its vertices cost a fifth of the search (perf, man.off).
+  std::vector<double>& dist = scratch.distance;
+  dist.resize(V.rows(), std::numeric_limits<double>::infinity());
+  scratch.touched.clear();
   using Item = std::pair<double, int>;
   std::priority_queue<Item, std::vector<Item>, std::greater<>> q;
   dist[tip] = 0;
+  scratch.touched.push_back(tip);
   q.push({0.0, tip});
   std::vector<double> area(nb, 0.0);
   std::vector<Vec3> centroid(nb, Vec3::Zero());
@@ -214,10 +224,13 @@ double surface_limb_length(const MatX3d& V, const std::vector<std::vector<int>>&
     centroid[b] += varea[v] * V.row(v).transpose();
     for (const int w : vadj[v]) {
       const double nd = d + (V.row(v) - V.row(w)).norm();
-      const auto it = dist.find(w);
-      if (it == dist.end() || nd < it->second) dist[w] = nd, q.push({nd, w});
+      if (nd < dist[w]) {
+        if (dist[w] == std::numeric_limits<double>::infinity()) scratch.touched.push_back(w);
+        dist[w] = nd, q.push({nd, w});
+      }
     }
   }
+  for (const int v : scratch.touched) dist[v] = std::numeric_limits<double>::infinity();
   // The limb's own ring area: median over the middle of the expected length.
   std::vector<double> ref;
   for (int b = bins_per_limb / 4; b <= bins_per_limb / 2 && b < nb; ++b)
@@ -436,11 +449,14 @@ SymmetrizeResult symmetrize(const SurfaceMesh& mesh, const SkeletonGraph& skelet
   };
   std::vector<std::array<LimbSide, 2>> limbs(c.chains.size());
   std::vector<std::array<double, 2>> limb_before(c.chains.size(), {0.0, 0.0});
-  auto measure = [&](const MatX3d& V, std::size_t k, int side) {
+  // The vertex areas of the shape measured (computed once per shape, not per limb).
+  LimbSearchScratch scratch;
+  auto measure = [&](const MatX3d& V, const Eigen::VectorXd& areas, std::size_t k, int side) {
     const LimbSide& l = limbs[k][side];
-    return surface_limb_length(V, vadj, vertex_areas(V, F), l.tip, l.expected, opt.edits.body_radius_factor,
-                               opt.length_bins);
+    return surface_limb_length(V, vadj, areas, l.tip, l.expected, opt.edits.body_radius_factor, opt.length_bins,
+                               scratch);
   };
+  const Eigen::VectorXd areas0 = vertex_areas(V0, F);
   for (std::size_t k = 0; k < c.chains.size(); ++k) {
     const MatchedChain& ch = c.chains[k];
     if (ch.parent >= 0 || key.degree[ch.a.back()] != 1 || key.degree[ch.b.back()] != 1) continue;
@@ -449,11 +465,12 @@ SymmetrizeResult symmetrize(const SurfaceMesh& mesh, const SkeletonGraph& skelet
                    path_length(skeleton, std::vector<int>(ch.a.begin() + sa, ch.a.end()))};
     limbs[k][1] = {tip_vertex(V0, skeleton, w.vertex_node, ch.b, ch.b[sb]),
                    path_length(skeleton, std::vector<int>(ch.b.begin() + sb, ch.b.end()))};
-    for (int side = 0; side < 2; ++side) limb_before[k][side] = measure(V0, k, side);
+    for (int side = 0; side < 2; ++side) limb_before[k][side] = measure(V0, areas0, k, side);
   }
   if (opt.edits.equalize_lengths)
     for (int round = 0; round < opt.length_rounds; ++round) {
       bool changed = false;
+      const Eigen::VectorXd areas = vertex_areas(VS, F);
       for (std::size_t k = 0; k < c.chains.size(); ++k) {
         if (limb_before[k][0] <= 0 || limb_before[k][1] <= 0) continue;
         const double target = 0.5 * (limb_before[k][0] + limb_before[k][1]);
@@ -462,7 +479,7 @@ SymmetrizeResult symmetrize(const SurfaceMesh& mesh, const SkeletonGraph& skelet
           continue;  // equal within what can be measured: leave the limbs alone
         }
         for (int side = 0; side < 2; ++side) {
-          const double now = measure(VS, k, side);
+          const double now = measure(VS, areas, k, side);
           if (now <= 0) continue;
           stretch[k][side] = std::clamp(stretch[k][side] * target / now, 0.25, 4.0);
           changed = true;
@@ -519,9 +536,10 @@ SymmetrizeResult symmetrize(const SurfaceMesh& mesh, const SkeletonGraph& skelet
     r.mesh.FN = F;
   }
   r.seconds.deformation = clock.seconds();
+  const Eigen::VectorXd areas1 = vertex_areas(r.mesh.V, F);
   for (std::size_t k = 0; k < c.chains.size(); ++k)
     for (int side = 0; side < 2; ++side)
-      if (limb_before[k][side] > 0) r.limb_lengths_after[k][side] = measure(r.mesh.V, k, side);
+      if (limb_before[k][side] > 0) r.limb_lengths_after[k][side] = measure(r.mesh.V, areas1, k, side);
 
   // 5. Per-pair figures before and after.
   clock.restart();
