@@ -14,13 +14,6 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-// Cumulative arc length along a chain of nodes.
-std::vector<double> arclength(const SkeletonGraph& g, const std::vector<int>& chain) {
-  std::vector<double> s(chain.size(), 0.0);
-  for (std::size_t i = 1; i < chain.size(); ++i) s[i] = s[i - 1] + edge_length(g, chain[i - 1], chain[i]);
-  return s;
-}
-
 // Order-preserving partial matching of the junctions of two branches (sequence alignment).
 // ja, jb: indices into the branches of candidate junctions (ascending); partner: earlier matches.
 std::vector<std::pair<int, int>> align_junctions(const std::vector<int>& A, const std::vector<int>& B,
@@ -74,18 +67,31 @@ std::vector<std::pair<int, int>> align_junctions(const std::vector<int>& A, cons
 
 }  // namespace
 
+std::vector<double> chain_arclength(const SkeletonGraph& g, const std::vector<int>& chain) {
+  std::vector<double> s(chain.size(), 0.0);
+  for (std::size_t i = 1; i < chain.size(); ++i) s[i] = s[i - 1] + edge_length(g, chain[i - 1], chain[i]);
+  return s;
+}
+
 Vec3 point_at_ratio(const SkeletonGraph& g, const std::vector<int>& chain, double ratio, int* edge,
                     double* edge_fraction) {
+  return point_at_ratio(g, chain, chain_arclength(g, chain), ratio, edge, edge_fraction);
+}
+
+Vec3 point_at_ratio(const SkeletonGraph& g, const std::vector<int>& chain, const std::vector<double>& s, double ratio,
+                    int* edge, double* edge_fraction) {
   if (chain.empty()) throw InvalidInput("point_at_ratio: empty chain");
+  if (s.size() != chain.size()) throw InvalidInput("point_at_ratio: arc length of another chain");
   if (chain.size() == 1) {
     if (edge) *edge = 0;
     if (edge_fraction) *edge_fraction = 0;
     return g.positions.row(chain[0]).transpose();
   }
-  const std::vector<double> s = arclength(g, chain);
   const double target = std::clamp(ratio, 0.0, 1.0) * s.back();
-  int i = 0;
-  while (i + 2 < static_cast<int>(chain.size()) && s[i + 1] < target) ++i;
+  // The first edge (i, i+1) with s[i+1] >= target, the last one if none: a binary search over
+  // s[1 .. n-2], as the mirror asks this once per vertex.
+  const auto inner_end = s.end() - 1;
+  const int i = static_cast<int>(std::lower_bound(s.begin() + 1, inner_end, target) - (s.begin() + 1));
   const double len = s[i + 1] - s[i];
   const double f = len > 0 ? std::clamp((target - s[i]) / len, 0.0, 1.0) : 0.0;
   if (edge) *edge = i;
@@ -166,7 +172,7 @@ SkeletonCorrespondence match_skeleton_sides(const SkeletonGraph& g, const std::v
 
     // Junctions strictly between the joining node and the end node, and their position ratios
     // (distance to the end node over the branch length).
-    const std::vector<double> sa = arclength(g, A), sb = arclength(g, B);
+    const std::vector<double> sa = chain_arclength(g, A), sb = chain_arclength(g, B);
     std::vector<double> ra(A.size()), rb(B.size());
     for (std::size_t i = 0; i < A.size(); ++i) ra[i] = sa.back() > 0 ? (sa.back() - sa[i]) / sa.back() : 0;
     for (std::size_t i = 0; i < B.size(); ++i) rb[i] = sb.back() > 0 ? (sb.back() - sb[i]) / sb.back() : 0;
@@ -201,7 +207,7 @@ SkeletonCorrespondence match_skeleton_sides(const SkeletonGraph& g, const std::v
       ch.pair = pair_index;
       ch.parent = parent;
       const int id = static_cast<int>(c.chains.size());
-      const std::vector<double> ca = arclength(g, ch.a), cb = arclength(g, ch.b);
+      const std::vector<double> ca = chain_arclength(g, ch.a), cb = chain_arclength(g, ch.b);
       for (std::size_t i = 1; i < ch.a.size(); ++i) {
         c.role[ch.a[i]] = NodeRole::SideA, c.node_chain[ch.a[i]] = id;
         c.node_ratio[ch.a[i]] = ca.back() > 0 ? ca[i] / ca.back() : 1.0;

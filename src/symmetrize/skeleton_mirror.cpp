@@ -56,12 +56,13 @@ Eigen::Matrix3d orthonormal(const Vec3& d_in, const Vec3& u_in, double sign) {
   return F;
 }
 
-// Point and frame at arc-length fraction r along a chain with per-node frames.
-void at_ratio(const SkeletonGraph& g, const std::vector<int>& chain, const std::vector<Eigen::Matrix3d>& frames,
-              double r, double sign, Vec3& origin, Eigen::Matrix3d& frame) {
+// Point and frame at arc-length fraction r along a chain with per-node frames and cumulative
+// arc length s.
+void at_ratio(const SkeletonGraph& g, const std::vector<int>& chain, const std::vector<double>& s,
+              const std::vector<Eigen::Matrix3d>& frames, double r, double sign, Vec3& origin, Eigen::Matrix3d& frame) {
   int e = 0;
   double f = 0;
-  origin = point_at_ratio(g, chain, r, &e, &f);
+  origin = point_at_ratio(g, chain, s, r, &e, &f);
   const int e1 = std::min(e + 1, static_cast<int>(chain.size()) - 1);
   frame = orthonormal((1 - f) * frames[e].col(0) + f * frames[e1].col(0),
                       (1 - f) * frames[e].col(1) + f * frames[e1].col(1), sign);
@@ -141,6 +142,14 @@ SkeletonMirror::SkeletonMirror(const SkeletonGraph& g, const SkeletonCorresponde
     if (c.role[v] == NodeRole::Centre && c.centre_root[v] >= 0 && ppos[c.centre_root[v]] >= 0)
       node_normal_[v] = plane_normal_[ppos[c.centre_root[v]]];
 
+  // Arc lengths of the chains, asked once per reflected point.
+  arclength_a_.resize(c.chains.size());
+  arclength_b_.resize(c.chains.size());
+  for (std::size_t ch = 0; ch < c.chains.size(); ++ch) {
+    arclength_a_[ch] = chain_arclength(g, c.chains[ch].a);
+    arclength_b_[ch] = chain_arclength(g, c.chains[ch].b);
+  }
+
   // Mirrored rotation-minimizing frames along each pair's two branches, copied into the chains.
   frames_a_.assign(c.chains.size(), {});
   frames_b_.assign(c.chains.size(), {});
@@ -210,10 +219,12 @@ SkeletonMirror::Local SkeletonMirror::local(const Vec3& x, int bone) const {
   const double r = (1 - best_f) * ratio(n0) + best_f * ratio(n1);
   const MatchedChain& ch = c.chains[chain];
   const bool side_a = role == NodeRole::SideA;
-  at_ratio(g, side_a ? ch.a : ch.b, side_a ? frames_a_[chain] : frames_b_[chain], r, side_a ? 1.0 : -1.0,
-           L.origin, L.frame);
-  at_ratio(g, side_a ? ch.b : ch.a, side_a ? frames_b_[chain] : frames_a_[chain], r, side_a ? -1.0 : 1.0,
-           L.image_origin, L.image_frame);
+  const std::vector<double>& s_a = arclength_a_[chain];
+  const std::vector<double>& s_b = arclength_b_[chain];
+  at_ratio(g, side_a ? ch.a : ch.b, side_a ? s_a : s_b, side_a ? frames_a_[chain] : frames_b_[chain], r,
+           side_a ? 1.0 : -1.0, L.origin, L.frame);
+  at_ratio(g, side_a ? ch.b : ch.a, side_a ? s_b : s_a, side_a ? frames_b_[chain] : frames_a_[chain], r,
+           side_a ? -1.0 : 1.0, L.image_origin, L.image_frame);
   L.ok = true;
   return L;
 }

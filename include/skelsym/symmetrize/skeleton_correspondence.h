@@ -75,4 +75,13 @@ SkeletonCorrespondence match_skeleton_sides(const SkeletonGraph& g, const std::v
 Vec3 point_at_ratio(const SkeletonGraph& g, const std::vector<int>& chain, double ratio, int* edge = nullptr,
                     double* edge_fraction = nullptr);
 
+/// Cumulative arc length along `chain`: entry i is the length of chain[0 .. i] (input units).
+std::vector<double> chain_arclength(const SkeletonGraph& g, const std::vector<int>& chain);
+
+/// `point_at_ratio` with the chain's cumulative arc length `s` (from `chain_arclength`) given,
+/// for many queries on one chain: O(log #chain) per query instead of O(#chain).
+/// \throw InvalidInput if `s` and `chain` differ in size.
+Vec3 point_at_ratio(const SkeletonGraph& g, const std::vector<int>& chain, const std::vector<double>& s, double ratio,
+                    int* edge = nullptr, double* edge_fraction = nullptr);
+
 }  // namespace skelsym

@@ -45,6 +45,7 @@ class SkeletonMirror {
   std::vector<Vec3> plane_normal_;       // per backbone index
   std::vector<Vec3> node_normal_;        // #N mirror normal for centre nodes
   std::vector<std::vector<Eigen::Matrix3d>> frames_a_, frames_b_;  // per chain, per chain node
+  std::vector<std::vector<double>> arclength_a_, arclength_b_;     // per chain, cumulative
 };
 
 }  // namespace skelsym
