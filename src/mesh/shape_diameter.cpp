@@ -54,7 +54,11 @@ Eigen::VectorXd shape_diameter(const SurfaceMesh& mesh, const std::vector<int>& 
     }
   }
   auto values = cm.add_property_map<Mesh::Face_index, double>("f:sdf", -1.0).first;
-  const SdfCalc calc(cm, cm.points(), false, true);
+  // Rays (use_diagonal = false) rather than CGAL's default segments as long as the bounding-box
+  // diagonal: a segment lists every face it crosses and keeps the nearest, a ray stops at the
+  // first hit (AABB_tree::first_intersection). Same hits (measured: SDF within 3e-14 relative
+  // on camel, man and armadillo x4); 25-30% less time per ray.
+  const SdfCalc calc(cm, cm.points(), /*build_kd_tree=*/false, /*use_diagonal=*/false);
   calc.calculate_sdf_values(query.begin(), query.end(), options.cone_angle_deg * CGAL_PI / 180.0,
                             static_cast<std::size_t>(std::max(1, options.rays)), values);
   for (std::size_t k = 0; k < query.size(); ++k) {
