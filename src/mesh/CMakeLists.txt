@@ -2,3 +2,4 @@
 target_sources(skelsym PRIVATE shape_diameter.cpp)
 target_sources(skelsym PRIVATE decimate.cpp)
 target_sources(skelsym PRIVATE mesh_check.cpp repair.cpp)
+target_sources(skelsym PRIVATE self_intersection.cpp)

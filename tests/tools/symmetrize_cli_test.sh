@@ -2,7 +2,7 @@
 # End-to-end checks of skelsym-symmetrize: the whole chain on a real model, the output keeps
 # the input's vertices and faces, the report's symmetric map, given skeleton and backbone,
 # exit codes for bad input (never a signal), no output on failure, inputs never overwritten,
-# determinism across processes.
+# determinism across processes; copy mode (report, vertex map, closed output, --from).
 set -u
 skeleton_tool=$1; backbone_tool=$2; tool=$3; data=$4
 work=$(mktemp -d); trap 'rm -rf "$work"' EXIT
@@ -62,7 +62,42 @@ expect 1 "unknown output format" -- "$tool" "$mesh" -o "$work/x.abc"
 cp "$mesh" "$work/in.off"; before=$(md5sum < "$work/in.off")
 expect 1 "output = input" -- "$tool" "$work/in.off" -o "$work/in.off"
 [ "$(md5sum < "$work/in.off")" = "$before" ] && passes=$((passes+1)) || { echo "FAIL input overwritten"; fails=$((fails+1)); }
-expect 1 "copy mode not implemented" -- "$tool" "$mesh" -o "$work/x.off" --mode copy
+# copy mode: runs, the report carries the copies and the old -> new vertex map
+expect 0 "copy mode" -- "$tool" "$mesh" -o "$work/copy1.off" --mode copy --from left --report "$work/c1.json" -q
+expect 0 "copy mode again" -- "$tool" "$mesh" -o "$work/copy2.off" --mode copy --from left -q
+cmp -s "$work/copy1.off" "$work/copy2.off" && passes=$((passes+1)) || { echo "FAIL copy determinism: outputs differ"; fails=$((fails+1)); }
+python3 - "$mesh" "$work/copy1.off" "$work/c1.json" <<'PY' || fails=$((fails+1))
+import json, sys
+def off(path):
+    t = open(path).read().split()
+    assert t[0] == "OFF"
+    nv, nf = int(t[1]), int(t[2])
+    v = [tuple(map(float, t[4 + 3 * i: 7 + 3 * i])) for i in range(nv)]
+    at = 4 + 3 * nv
+    f = [tuple(map(int, t[at + 4 * i + 1: at + 4 * i + 4])) for i in range(nf)]
+    return v, f
+vi, fi = off(sys.argv[1]); vo, fo = off(sys.argv[2])
+d = json.load(open(sys.argv[3]))
+assert d["mode"] == "copy" and d["options"]["from"] == "left"
+assert d["vertices"] == {"input": len(vi), "output": len(vo)}
+m = d["vertex_map_old_to_new"]
+assert len(m) == len(vi) and all(-1 <= x < len(vo) for x in m), "vertex map size/range"
+kept = [(i, x) for i, x in enumerate(m) if x >= 0]
+assert 0 < len(kept) < len(vi), "copy mode should remove the replaced limbs' vertices"
+# kept vertices are where they were (OFF text round-trips to within print precision)
+assert all(max(abs(a - b) for a, b in zip(vi[i], vo[x])) <= 1e-5 * (1 + max(map(abs, vi[i]))) for i, x in kept)
+assert len(set(x for _, x in kept)) == len(kept), "two input vertices map to one output vertex"
+assert len(d["copied"]) >= 1 and all(c["source_side"] == "left" for c in d["copied"] if c["kind"] == "copy")
+s = d["symmetric_map"]
+assert len(s) == len(vo) and all(s[s[i]] == i for i in range(len(s)))
+# every edge is shared by exactly two faces with opposite directions: closed, oriented
+from collections import Counter
+e = Counter((a, b) for f in fo for a, b in ((f[0], f[1]), (f[1], f[2]), (f[2], f[0])))
+assert all(c == 1 and e[(b, a)] == 1 for (a, b), c in e.items()), "output not closed and oriented"
+PY
+expect 2 "--from bad value" -- "$tool" "$mesh" -o "$work/x.off" --mode copy --from up
+expect 1 "--from without copy mode" -- "$tool" "$mesh" -o "$work/x.off" --from left
+expect 1 "--skeleton-out in copy mode" -- "$tool" "$mesh" -o "$work/x.off" --mode copy --skeleton-out "$work/s2.json"
 expect 2 "bad mode" -- "$tool" "$mesh" -o "$work/x.off" --mode sideways
 expect 2 "no output" -- "$tool" "$mesh"
 echo "$passes passed, $fails failed"

@@ -13,6 +13,7 @@
 #include "skelsym/io/mesh_io.h"
 #include "skelsym/io/skeleton_io.h"
 #include "skelsym/skeleton/extract_skeleton.h"
+#include "skelsym/symmetrize/copy_symmetrize.h"
 #include "skelsym/symmetrize/symmetrize.h"
 #include "skelsym/symmetrize/symmetrize_report.h"
 #include "tool_common.h"
@@ -41,13 +42,16 @@ int main(int argc, char** argv) {
   CLI::App app{
       "Restores the intrinsic reflection symmetry of an articulated shape (SIS §5): extracts the "
       "curve skeleton, finds the backbone and the left/right end-node pairs, symmetrizes the "
-      "skeleton and deforms the surface to match, averaging the two sides. The output keeps the "
-      "input's vertices (count and order), faces and attributes.",
+      "skeleton and deforms the surface to match, averaging the two sides; the output keeps the "
+      "input's vertices (count and order), faces and attributes. --mode copy instead replaces each "
+      "limb by the mirror image of its partner and synthesizes a lateral limb whose partner is "
+      "missing; vertex count changes (the report maps old to new ids) and attributes are dropped.",
       "skelsym-symmetrize"};
   tool::add_version_flag(app);
-  std::string input, output, skeleton_path, backbone_path, report_path, skeleton_out, mode = "average";
+  std::string input, output, skeleton_path, backbone_path, report_path, skeleton_out, mode = "average", from = "auto";
   bool quiet = false;
   SymmetrizeOptions opt;
+  CopyOptions copt;
   BackboneOptions bopt = BackboneOptions::recommended();
   SkeletonExtractionOptions sk;
   app.add_option("input", input, "input mesh (OBJ, OFF, PLY, STL)")->required();
@@ -57,7 +61,7 @@ int main(int argc, char** argv) {
   app.add_option("--backbone", backbone_path, "backbone report from skelsym-backbone (needs --skeleton)");
   app.add_option("--report", report_path, "symmetrization report (.json), with the symmetric vertex map");
   app.add_option("--skeleton-out", skeleton_out, "symmetrized skeleton (.json; an .obj is written beside it)");
-  app.add_option("--mode", mode, "average (copy: not yet available)")->capture_default_str()
+  app.add_option("--mode", mode, "average (SIS §5) or copy (limb by limb from one side)")->capture_default_str()
       ->check(CLI::IsMember({"average", "copy"}));
   app.add_flag("-q,--quiet", quiet, "print errors only");
   auto* sg = app.add_option_group("Symmetrization", "SIS §5");
@@ -67,13 +71,25 @@ int main(int argc, char** argv) {
   sg->add_flag("!--no-thickness", opt.equalize_thickness, "do not average the thickness of partner bones");
   sg->add_flag("!--no-move-joins", opt.edits.move_joins, "keep the joining nodes where they are");
   sg->add_flag("--skeleton-only", opt.skeleton_only, "skinning only, no Laplacian averaging");
+  auto* cg = app.add_option_group("Copy mode", "--mode copy (docs/symmetrize.md)");
+  cg->add_option("--from", from,
+                 "side copied: left (+x for a model mirrored about x = 0), right, or auto (per limb pair "
+                 "the one with more end nodes, then the larger surface)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"left", "right", "auto"}));
+  cg->add_flag("!--no-synthesize", copt.synthesize_missing, "do not synthesize a lateral limb whose partner is missing");
   auto* ex = app.add_option_group("Skeleton", "when the skeleton is extracted here (see skelsym-skeleton)");
   ex->add_flag("--largest-component", sk.repair.keep_largest_component, "keep the largest component");
   ex->add_option("--prune-length", sk.prune.min_branch_length, "prune end branches shorter than this")
       ->capture_default_str();
 
   return tool::run(app, argc, argv, [&] {
-    if (mode == "copy") throw InvalidInput("--mode copy is not implemented yet (see docs/symmetrize.md)");
+    const bool copy = mode == "copy";
+    if (!copy && (app.count("--from") > 0 || !copt.synthesize_missing))
+      throw InvalidInput("--from and --no-synthesize need --mode copy");
+    if (copy && !skeleton_out.empty())
+      throw InvalidInput("--skeleton-out is for average mode (copy mode does not edit the skeleton)");
+    copt.from = parse_copy_source(from);
     if (!backbone_path.empty() && skeleton_path.empty())
       throw InvalidInput("--backbone needs --skeleton (the report names that skeleton's nodes)");
     for (const std::string& out : {output, report_path, skeleton_out}) {
@@ -114,6 +130,37 @@ int main(int argc, char** argv) {
       backbone = b.backbone_nodes, pairs = b.pairs, confident = b.confident;
     }
     const double backbone_seconds = clock.seconds();
+    if (copy) {
+      copt.progress = progress;
+      const CopyResult cr = copy_symmetrize(mesh, skeleton, backbone, pairs, copt);
+      clock.restart();
+      MeshWriteReport wr;
+      write_mesh(output, cr.mesh, {}, &wr);
+      const double write_seconds = clock.seconds();
+      if (!report_path.empty()) {
+        SymmetrizeReportInfo info;
+        info.input_path = input, info.output_path = output;
+        info.skeleton_path = skeleton_path, info.backbone_path = backbone_path;
+        info.generator = std::string("skelsym-symmetrize ") + version();
+        info.seed = bopt.genetic.seed;
+        info.mode = mode;
+        info.seconds = {{"read", read_seconds}, {"skeleton", skeleton_seconds}, {"backbone", backbone_seconds},
+                        {"write", write_seconds}};
+        write_copy_report(report_path, cr, mesh.num_vertices(), skeleton, copt, info);
+      }
+      if (!quiet) {
+        if (!confident) std::fprintf(stderr, "skelsym-symmetrize: warning: the backbone detection was weak\n");
+        for (const auto& w : cr.warnings) std::fprintf(stderr, "skelsym-symmetrize: warning: %s\n", w.c_str());
+        for (const auto& w : wr.warnings) std::fprintf(stderr, "skelsym-symmetrize: warning: %s\n", w.c_str());
+        int synthesized = 0;
+        for (const auto& b : cr.copied) synthesized += b.synthesized ? 1 : 0;
+        std::printf("%s: copy mode, %zu limbs copied (%d synthesized), %d -> %d vertices | seconds: skeleton "
+                    "%.2f, backbone %.2f, copy %.2f\n",
+                    output.c_str(), cr.copied.size(), synthesized, mesh.num_vertices(), cr.mesh.num_vertices(),
+                    skeleton_seconds, backbone_seconds, cr.seconds.total);
+      }
+      return 0;
+    }
     const SymmetrizeResult r = symmetrize(mesh, skeleton, backbone, pairs, opt);
     clock.restart();
     MeshWriteReport wr;

@@ -9,6 +9,7 @@
 #include <utility>
 #include <vector>
 
+#include "skelsym/symmetrize/copy_symmetrize.h"
 #include "skelsym/symmetrize/symmetrize.h"
 
 namespace skelsym {
@@ -26,5 +27,12 @@ struct SymmetrizeReportInfo {
 /// \throw IoError if the file cannot be written.
 void write_symmetrize_report(const std::string& path, const SymmetrizeResult& result, const SkeletonGraph& skeleton,
                              const SymmetrizeOptions& options, const SymmetrizeReportInfo& info);
+
+/// Writes the report of copy mode (same schema; `mode` "copy", with `copied` and
+/// `vertex_map_old_to_new`), atomically.
+/// \param input_vertices #V of the input mesh
+/// \throw IoError if the file cannot be written.
+void write_copy_report(const std::string& path, const CopyResult& result, int input_vertices,
+                       const SkeletonGraph& skeleton, const CopyOptions& options, const SymmetrizeReportInfo& info);
 
 }  // namespace skelsym

@@ -1,0 +1,753 @@
+// Symmetrization by copying limbs (docs/symmetrize.md, "Copy mode"). All CGAL of copy mode
+// (hole filling, corefinement) lives in this TU.
+#include "skelsym/symmetrize/copy_symmetrize.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <iterator>
+#include <limits>
+#include <numeric>
+#include <queue>
+#include <sstream>
+#include <string>
+
+#include "../detail/cgal_hidden_begin.h"
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Polygon_mesh_processing/border.h>
+#include <CGAL/Polygon_mesh_processing/connected_components.h>
+#include <CGAL/Polygon_mesh_processing/corefinement.h>
+#include <CGAL/Polygon_mesh_processing/self_intersections.h>
+#include <CGAL/Polygon_mesh_processing/triangulate_hole.h>
+#include <CGAL/Surface_mesh.h>
+#include <CGAL/boost/graph/helpers.h>
+#include "../detail/cgal_hidden_end.h"
+
+#include "skelsym/core/exceptions.h"
+#include "skelsym/core/stopwatch.h"
+#include "skelsym/skeleton/bones.h"
+#include "skelsym/skeleton/key_graph.h"
+#include "skelsym/skeleton/skeleton_paths.h"
+#include "skelsym/symmetrize/skeleton_mirror.h"
+#include "skelsym/symmetrize/skinning.h"
+#include "../detail/point_tree.h"
+
+namespace skelsym {
+namespace {
+
+// Epick: Simple_cartesian breaks hole filling (PITFALLS.md).
+using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
+using Point = Kernel::Point_3;
+using Mesh = CGAL::Surface_mesh<Point>;
+using VIndex = Mesh::Vertex_index;
+namespace PMP = CGAL::Polygon_mesh_processing;
+using Tri = std::array<int, 3>;
+
+Vec3 pos(const SkeletonGraph& g, int n) { return g.positions.row(n).transpose(); }
+
+// The surface being edited, with where each vertex came from.
+struct Work {
+  MatX3d V;
+  std::vector<Tri> F;
+  std::vector<int> origin;   // input vertex at this exact position, or -1
+  std::vector<int> copy_of;  // input vertex this is the mirror image of, or -1
+};
+
+// Strict lexicographic order; exact positions identify vertices that CGAL kept (it never
+// moves a vertex it does not create), whatever it renumbered. A sorted vector, not a hash,
+// keeps the lookup deterministic.
+bool position_less(const Vec3& a, const Vec3& b) {
+  if (a.x() != b.x()) return a.x() < b.x();
+  if (a.y() != b.y()) return a.y() < b.y();
+  return a.z() < b.z();
+}
+
+struct Provenance {
+  int origin = -1, copy_of = -1;
+};
+
+class PositionIndex {
+ public:
+  void add(const Vec3& p, Provenance id) { entries_.push_back({p, id}); }
+  void finish() {
+    std::stable_sort(entries_.begin(), entries_.end(),
+                     [](const Entry& a, const Entry& b) { return position_less(a.p, b.p); });
+  }
+  [[nodiscard]] Provenance find(const Vec3& p) const {
+    auto it = std::lower_bound(entries_.begin(), entries_.end(), p,
+                               [](const Entry& e, const Vec3& q) { return position_less(e.p, q); });
+    if (it == entries_.end() || position_less(p, it->p)) return {};
+    return it->id;
+  }
+
+ private:
+  struct Entry {
+    Vec3 p;
+    Provenance id;
+  };
+  std::vector<Entry> entries_;
+};
+
+// CGAL mesh of the given triangles over V (only the referenced vertices). Returns false when
+// a face is refused (it would make the mesh non-manifold).
+bool to_cgal(const MatX3d& V, const std::vector<Tri>& F, Mesh& m) {
+  m.clear();
+  std::vector<int> id(static_cast<std::size_t>(V.rows()), -1);
+  std::vector<VIndex> vi;
+  for (const Tri& t : F)
+    for (const int v : t)
+      if (id[v] < 0) {
+        id[v] = static_cast<int>(vi.size());
+        vi.push_back(m.add_vertex({V(v, 0), V(v, 1), V(v, 2)}));
+      }
+  for (const Tri& t : F)
+    if (m.add_face(vi[id[t[0]]], vi[id[t[1]]], vi[id[t[2]]]) == Mesh::null_face()) return false;
+  return true;
+}
+
+// Back from CGAL, compacted, provenance looked up by exact position.
+Work from_cgal(Mesh& m, const PositionIndex& index) {
+  m.collect_garbage();
+  Work w;
+  const int nv = static_cast<int>(m.number_of_vertices());
+  w.V.resize(nv, 3);
+  w.origin.assign(nv, -1);
+  w.copy_of.assign(nv, -1);
+  for (const VIndex v : m.vertices()) {
+    const Point& p = m.point(v);
+    const int i = static_cast<int>(v.idx());
+    w.V.row(i) << p.x(), p.y(), p.z();
+    const Provenance pr = index.find(w.V.row(i).transpose());
+    w.origin[i] = pr.origin, w.copy_of[i] = pr.copy_of;
+  }
+  for (const auto f : m.faces()) {
+    Tri t{};
+    int k = 0;
+    for (const VIndex v : CGAL::vertices_around_face(m.halfedge(f), m)) t[k++] = static_cast<int>(v.idx());
+    w.F.push_back(t);
+  }
+  return w;
+}
+
+double face_area(const MatX3d& V, const Tri& t) {
+  const Vec3 a = V.row(t[0]).transpose(), b = V.row(t[1]).transpose(), c = V.row(t[2]).transpose();
+  return 0.5 * (b - a).cross(c - a).norm();
+}
+
+// Edge-connected components of a face subset (label per face, -1 outside the subset), and
+// their sizes.
+std::vector<int> face_components(const std::vector<Tri>& F, const std::vector<char>& in, int nv, std::vector<int>& size) {
+  // Undirected edge -> faces, by sorting (deterministic).
+  struct E {
+    int a, b, f;
+  };
+  std::vector<E> edges;
+  for (int f = 0; f < static_cast<int>(F.size()); ++f)
+    if (in[f])
+      for (int k = 0; k < 3; ++k) {
+        const int a = F[f][k], b = F[f][(k + 1) % 3];
+        edges.push_back({std::min(a, b), std::max(a, b), f});
+      }
+  std::sort(edges.begin(), edges.end(), [](const E& x, const E& y) {
+    return x.a != y.a ? x.a < y.a : x.b != y.b ? x.b < y.b : x.f < y.f;
+  });
+  std::vector<int> parent(F.size());
+  std::iota(parent.begin(), parent.end(), 0);
+  auto find = [&](int x) {
+    while (parent[x] != x) x = parent[x] = parent[parent[x]];
+    return x;
+  };
+  for (std::size_t i = 1; i < edges.size(); ++i)
+    if (edges[i].a == edges[i - 1].a && edges[i].b == edges[i - 1].b) {
+      const int x = find(edges[i].f), y = find(edges[i - 1].f);
+      if (x != y) parent[std::max(x, y)] = std::min(x, y);
+    }
+  (void)nv;
+  std::vector<int> label(F.size(), -1), root_label(F.size(), -1);
+  size.clear();
+  for (int f = 0; f < static_cast<int>(F.size()); ++f) {
+    if (!in[f]) continue;
+    const int r = find(f);
+    if (root_label[r] < 0) root_label[r] = static_cast<int>(size.size()), size.push_back(0);
+    label[f] = root_label[r];
+    ++size[label[f]];
+  }
+  return label;
+}
+
+// Keeps only the largest component of the subset `in` (ties: the first).
+void keep_largest(const std::vector<Tri>& F, std::vector<char>& in, int nv) {
+  std::vector<int> size;
+  const std::vector<int> label = face_components(F, in, nv, size);
+  if (size.size() <= 1) return;
+  const int best = static_cast<int>(std::max_element(size.begin(), size.end()) - size.begin());
+  for (std::size_t f = 0; f < F.size(); ++f)
+    if (in[f] && label[f] != best) in[f] = 0;
+}
+
+// A limb's face region made a clean disc-like patch: one edge-connected piece whose
+// complement is one piece too, and no vertex where the boundary touches itself (a vertex
+// with two boundary fans cannot be capped or handed to CGAL). Returns false when that could
+// not be reached.
+bool clean_region(const std::vector<Tri>& F, int nv, std::vector<char>& region) {
+  for (int round = 0; round < 10; ++round) {
+    keep_largest(F, region, nv);
+    std::vector<char> rest(F.size());
+    for (std::size_t f = 0; f < F.size(); ++f) rest[f] = !region[f];
+    keep_largest(F, rest, nv);
+    for (std::size_t f = 0; f < F.size(); ++f) region[f] = !rest[f];
+    // Boundary edges per vertex: directed edges of region faces whose twin is not in the region.
+    std::vector<int> boundary_count(static_cast<std::size_t>(nv), 0);
+    struct E {
+      int a, b;
+      char in;
+    };
+    std::vector<E> directed;
+    for (std::size_t f = 0; f < F.size(); ++f)
+      for (int k = 0; k < 3; ++k) directed.push_back({F[f][k], F[f][(k + 1) % 3], region[f]});
+    std::sort(directed.begin(), directed.end(),
+              [](const E& x, const E& y) { return x.a != y.a ? x.a < y.a : x.b < y.b; });
+    auto twin_in = [&](int a, int b) {
+      auto it = std::lower_bound(directed.begin(), directed.end(), E{b, a, 0},
+                                 [](const E& x, const E& y) { return x.a != y.a ? x.a < y.a : x.b < y.b; });
+      return it != directed.end() && it->a == b && it->b == a && it->in;
+    };
+    int total = 0;
+    for (const E& e : directed)
+      if (e.in && !twin_in(e.a, e.b)) ++boundary_count[e.a], ++total;
+    if (total == 0) return false;  // the region is everything, or nothing
+    std::vector<char> pinch(static_cast<std::size_t>(nv), 0);
+    bool any = false;
+    for (int v = 0; v < nv; ++v)
+      if (boundary_count[v] > 1) pinch[v] = 1, any = true;
+    if (!any) return true;
+    for (std::size_t f = 0; f < F.size(); ++f)
+      for (const int v : F[f])
+        if (pinch[v]) region[f] = 1;
+  }
+  return false;
+}
+
+// Directed boundary loops of a face set (each loop in the faces' orientation).
+std::vector<std::vector<int>> boundary_loops(const std::vector<Tri>& F) {
+  std::vector<std::array<int, 2>> directed;
+  for (const Tri& t : F)
+    for (int k = 0; k < 3; ++k) directed.push_back({t[k], t[(k + 1) % 3]});
+  std::sort(directed.begin(), directed.end());
+  std::vector<std::array<int, 2>> border;
+  for (const auto& e : directed)
+    if (!std::binary_search(directed.begin(), directed.end(), std::array<int, 2>{e[1], e[0]})) border.push_back(e);
+  // border is sorted by start vertex; clean regions have one outgoing border edge per vertex.
+  std::vector<char> used(border.size(), 0);
+  std::vector<std::vector<int>> loops;
+  auto next_of = [&](int v) {
+    auto it = std::lower_bound(border.begin(), border.end(), std::array<int, 2>{v, std::numeric_limits<int>::min()});
+    while (it != border.end() && (*it)[0] == v && used[static_cast<std::size_t>(it - border.begin())]) ++it;
+    return it != border.end() && (*it)[0] == v ? static_cast<long>(it - border.begin()) : -1L;
+  };
+  for (std::size_t i = 0; i < border.size(); ++i) {
+    if (used[i]) continue;
+    std::vector<int> loop;
+    long e = static_cast<long>(i);
+    while (e >= 0 && !used[static_cast<std::size_t>(e)]) {
+      used[static_cast<std::size_t>(e)] = 1;
+      loop.push_back(border[static_cast<std::size_t>(e)][0]);
+      e = next_of(border[static_cast<std::size_t>(e)][1]);
+    }
+    loops.push_back(loop);
+  }
+  return loops;
+}
+
+// One limb on one side: the skeleton sub-tree beyond where it leaves the body.
+struct Limb {
+  int end = -1;   // an end node of the branch that defined it
+  int join = -1;  // its joining node on the backbone
+  int cut = -1;   // first node outside the body
+  std::vector<int> path;    // join .. end
+  std::vector<char> nodes;  // #N the sub-tree beyond (and including) `cut`
+  Vec3 apex = Vec3::Zero(); // inside the body, behind the cut: the cap cone's apex
+  double radius = 0;        // the limb's own radius (median over the outer half)
+  double length = 0;        // skeleton length cut → end
+  int end_nodes = 0;        // end nodes in the sub-tree
+  bool ok = false;
+  std::string why;
+};
+
+// The limb of branch join → end, with its common prefix with a partner branch (a stem both
+// share) excluded from where it may be cut.
+Limb make_limb(const SkeletonGraph& g, const std::vector<std::vector<int>>& adj, const KeyGraph& kg,
+               const HangingSubtrees& hs, int join, int end, const std::vector<int>& partner_path,
+               const CopyOptions& opt) {
+  Limb L;
+  L.end = end, L.join = join;
+  L.path = shortest_path(g, join, end);
+  if (L.path.size() < 2) {
+    L.why = "branch to node " + std::to_string(end) + " has no edge";
+    return L;
+  }
+  std::size_t first = 1;
+  while (first < L.path.size() && first < partner_path.size() && L.path[first] == partner_path[first]) ++first;
+  if (first >= L.path.size()) {
+    L.why = "branch to node " + std::to_string(end) + " lies on its partner's stem";
+    return L;
+  }
+  // Arc lengths from the join.
+  std::vector<double> s(L.path.size(), 0.0);
+  for (std::size_t i = 1; i < L.path.size(); ++i) s[i] = s[i - 1] + edge_length(g, L.path[i - 1], L.path[i]);
+  std::vector<double> outer;
+  for (std::size_t i = first; i < L.path.size(); ++i)
+    if (s[i] >= 0.5 * (s[first] + s.back())) outer.push_back(g.radius[L.path[i]]);
+  if (outer.empty()) outer.push_back(g.radius[L.path.back()]);
+  std::nth_element(outer.begin(), outer.begin() + static_cast<long>(outer.size() / 2), outer.end());
+  L.radius = outer[outer.size() / 2];
+  // Walking in from the tip, the first node thicker than the body limit is in the body; the
+  // limb starts just outside it.
+  std::size_t cut = first;
+  for (std::size_t i = L.path.size() - 1; i >= first && i > 0; --i)
+    if (g.radius[L.path[i]] > opt.body_radius_factor * L.radius) {
+      cut = std::min(i + 1, L.path.size() - 1);
+      break;
+    }
+  L.cut = L.path[cut];
+  L.length = s.back() - s[cut];
+  // Apex: cap_depth_radii limb radii back from the cut along the branch (at most the join).
+  const double depth = opt.cap_depth_radii * std::max(L.radius, g.radius[L.cut]);
+  L.apex = pos(g, L.path[0]);
+  for (std::size_t i = cut; i > 0; --i)
+    if (s[cut] - s[i - 1] >= depth) {
+      const double f = (s[cut] - depth - s[i - 1]) / std::max(1e-300, s[i] - s[i - 1]);
+      L.apex = (1 - f) * pos(g, L.path[i - 1]) + f * pos(g, L.path[i]);
+      break;
+    }
+  // The sub-tree beyond the cut (not back through the node before it).
+  L.nodes.assign(static_cast<std::size_t>(g.num_nodes()), 0);
+  std::vector<int> stack{L.cut};
+  L.nodes[L.cut] = 1;
+  const int before = L.path[cut - 1];
+  while (!stack.empty()) {
+    const int n = stack.back();
+    stack.pop_back();
+    if (kg.degree[n] == 1) ++L.end_nodes;
+    for (const int m : adj[n]) {
+      if (m == before && n == L.cut) continue;
+      if (L.nodes[m]) continue;
+      if (hs.path_position[m] >= 0) {
+        L.why = "the sub-tree beyond node " + std::to_string(L.cut) + " reaches the backbone (a skeleton loop)";
+        return L;
+      }
+      L.nodes[m] = 1;
+      stack.push_back(m);
+    }
+  }
+  L.ok = true;
+  return L;
+}
+
+// The faces of `w` that belong to a limb (at least two corners whose input vertex is assigned
+// to one of its nodes), cleaned into one disc-like patch.
+std::vector<char> limb_faces(const Work& w, const std::vector<int>& vertex_node, const Limb& L, bool& ok) {
+  const int nv = static_cast<int>(w.V.rows());
+  std::vector<char> vin(static_cast<std::size_t>(nv), 0);
+  // Only input vertices at their input position can belong to a limb of the input skeleton.
+  for (int v = 0; v < nv; ++v) vin[v] = w.origin[v] >= 0 && L.nodes[vertex_node[w.origin[v]]];
+  std::vector<char> region(w.F.size(), 0);
+  for (std::size_t f = 0; f < w.F.size(); ++f)
+    region[f] = (vin[w.F[f][0]] + vin[w.F[f][1]] + vin[w.F[f][2]]) >= 2;
+  ok = std::any_of(region.begin(), region.end(), [](char c) { return c != 0; }) && clean_region(w.F, nv, region);
+  return region;
+}
+
+// Reflection across the plane through p with unit normal n, then a shift.
+struct Reflection {
+  Vec3 p = Vec3::Zero(), n = Vec3::UnitX(), shift = Vec3::Zero();
+  [[nodiscard]] Vec3 apply(const Vec3& x) const { return x - 2.0 * (x - p).dot(n) * n + shift; }
+};
+
+// The mirrored copy of a region: its faces reflected (and reversed, since the reflection
+// turns orientation), open where the limb was cut; the last row of PV is left for an apex.
+void mirrored_piece(const Work& w, const std::vector<char>& region, const Reflection& R, MatX3d& PV,
+                    std::vector<Tri>& PF, std::vector<int>& copy_of) {
+  const int nv = static_cast<int>(w.V.rows());
+  std::vector<int> id(static_cast<std::size_t>(nv), -1);
+  std::vector<Tri> faces;
+  int count = 0;
+  for (std::size_t f = 0; f < w.F.size(); ++f)
+    if (region[f]) {
+      Tri t{};
+      for (int k = 0; k < 3; ++k) {
+        int& i = id[w.F[f][k]];
+        if (i < 0) i = count++;
+        t[k] = i;
+      }
+      faces.push_back(t);
+    }
+  PV.resize(count + 1, 3);
+  copy_of.assign(static_cast<std::size_t>(count + 1), -1);
+  for (int v = 0; v < nv; ++v)
+    if (id[v] >= 0) {
+      PV.row(id[v]) = R.apply(w.V.row(v).transpose()).transpose();
+      copy_of[id[v]] = w.origin[v];
+    }
+  PV.row(count).setZero();
+  PF.clear();
+  for (const Tri& t : faces) PF.push_back({t[0], t[2], t[1]});
+}
+
+// The patch closed by a cone from its open end to `apex` (the last row of PV): each border
+// edge (a → b) gets the face (b, a, apex), which keeps the orientation consistent.
+std::vector<Tri> with_cone(const std::vector<Tri>& patch, int apex) {
+  std::vector<Tri> all = patch;
+  for (const auto& loop : boundary_loops(patch))
+    for (std::size_t i = 0; i < loop.size(); ++i) all.push_back({loop[(i + 1) % loop.size()], loop[i], apex});
+  return all;
+}
+
+// Caps every hole of `m` (triangulate, refine, fair: a smooth patch; a failed fairing keeps
+// the refined flat patch, which is still closed).
+int fill_holes(Mesh& m) {
+  std::vector<Mesh::Halfedge_index> borders;
+  PMP::extract_boundary_cycles(m, std::back_inserter(borders));
+  for (const auto h : borders) {
+    std::vector<Mesh::Face_index> nf;
+    std::vector<VIndex> nvs;
+    PMP::triangulate_refine_and_fair_hole(m, h, std::back_inserter(nf), std::back_inserter(nvs));
+  }
+  return static_cast<int>(borders.size());
+}
+
+int components(Mesh& m) {
+  auto fcc = m.add_property_map<Mesh::Face_index, std::size_t>("f:cc_tmp").first;
+  const std::size_t n = PMP::connected_components(m, fcc);
+  m.remove_property_map(fcc);
+  return static_cast<int>(n);
+}
+
+// The limb-side sign: +1 left, −1 right, from the area-weighted centroid of its region
+// relative to the joining node.
+double region_side(const Work& w, const std::vector<char>& region, const Vec3& p, const Vec3& n) {
+  Vec3 c = Vec3::Zero();
+  double a = 0;
+  for (std::size_t f = 0; f < w.F.size(); ++f)
+    if (region[f]) {
+      const double fa = face_area(w.V, w.F[f]);
+      for (const int v : w.F[f]) c += fa / 3.0 * w.V.row(v).transpose();
+      a += fa;
+    }
+  return a > 0 ? (c / a - p).dot(n) : 0.0;
+}
+
+double region_area(const Work& w, const std::vector<char>& region) {
+  double a = 0;
+  for (std::size_t f = 0; f < w.F.size(); ++f)
+    if (region[f]) a += face_area(w.V, w.F[f]);
+  return a;
+}
+
+// n oriented towards + of the world axis it is most aligned with (the left/right convention).
+Vec3 oriented(Vec3 n) {
+  int axis = 0;
+  n.cwiseAbs().maxCoeff(&axis);
+  return n[axis] < 0 ? Vec3(-n) : n;
+}
+
+SkeletonGraph with_radius(const SkeletonGraph& g, const MatX3d& V, const std::vector<int>& vertex_node) {
+  SkeletonGraph out = g;
+  if (out.radius.size() == out.num_nodes() && out.radius.allFinite()) return out;
+  out.radius = Eigen::VectorXd::Zero(out.num_nodes());
+  Eigen::VectorXd count = Eigen::VectorXd::Zero(out.num_nodes());
+  for (int v = 0; v < V.rows(); ++v) {
+    const int n = vertex_node[v];
+    out.radius[n] += (V.row(v) - out.positions.row(n)).norm();
+    count[n] += 1;
+  }
+  for (int n = 0; n < out.num_nodes(); ++n)
+    if (count[n] > 0) out.radius[n] /= count[n];
+  return out;
+}
+
+}  // namespace
+
+CopySource parse_copy_source(const std::string& name) {
+  if (name == "left") return CopySource::Left;
+  if (name == "right") return CopySource::Right;
+  if (name == "auto") return CopySource::Auto;
+  throw InvalidInput("copy source must be left, right or auto, not '" + name + "'");
+}
+
+CopyResult copy_symmetrize(const SurfaceMesh& mesh, const SkeletonGraph& skeleton_in, const std::vector<int>& backbone,
+                           const std::vector<EndNodePair>& pairs, const CopyOptions& opt) {
+  Stopwatch total, clock;
+  if (mesh.num_vertices() == 0 || mesh.num_faces() == 0) throw InvalidInput("copy_symmetrize: the mesh is empty");
+  if (!mesh.V.allFinite()) throw InvalidInput("copy_symmetrize: the mesh has non-finite coordinates");
+  if ((mesh.F.array() < 0).any() || (mesh.F.array() >= mesh.num_vertices()).any())
+    throw InvalidInput("copy_symmetrize: a face index is out of range");
+  check_skeleton_graph(skeleton_in);
+  if (skeleton_in.has_samples())
+    for (const auto& s : skeleton_in.samples)
+      for (const int v : s)
+        if (v >= mesh.num_vertices())
+          throw InvalidInput("copy_symmetrize: the skeleton maps to vertex " + std::to_string(v) + ", but the mesh has " +
+                             std::to_string(mesh.num_vertices()) + " (skeleton of another mesh?)");
+  if (!(opt.body_radius_factor > 1.0) || !(opt.cap_depth_radii > 0) || !(opt.min_lateral_fraction >= 0) ||
+      !(opt.free_tip_radii >= 0) || !(opt.auto_area_tolerance >= 0))
+    throw InvalidInput("copy_symmetrize: body_radius_factor must be > 1, cap_depth_radii > 0, the other "
+                       "fractions >= 0");
+
+  CopyResult r;
+  report_progress(opt.progress, "copy", 0);
+  r.correspondence = match_skeleton_sides(skeleton_in, backbone, pairs, opt.correspondence);
+  const SkeletonCorrespondence& c = r.correspondence;
+  r.warnings = c.warnings;
+  const std::vector<int> vertex_node = vertex_nodes(skeleton_in, mesh.V);
+  const SkeletonGraph g = with_radius(skeleton_in, mesh.V, vertex_node);
+  const KeyGraph kg = key_graph(g);
+  const auto adj = adjacency_lists(g);
+  const HangingSubtrees hs = hanging_subtrees(g, backbone);
+  // The local mirror planes come from the pairs' left-right directions (skeleton_mirror.h).
+  const BoneSet bones = skeleton_bones(g, kg, g.normalization.length_from_unit(0.02));
+  const SkeletonMirror mirror(g, c, bones);
+  const std::vector<Vec3>& normals = mirror.backbone_normals();
+  auto normal_at = [&](int join) { return oriented(normals[static_cast<std::size_t>(hs.path_position[join])]); };
+  r.seconds.correspondence = clock.seconds();
+
+  // Limbs of the pairs; pairs whose branches end in the same limbs (fingers under one arm)
+  // are copied once.
+  clock.restart();
+  struct Job {
+    int pair = -1;
+    Limb limb[2];  // side a, side b; for a synthesis only limb[0]
+    bool synthesize = false;
+  };
+  std::vector<Job> jobs;
+  std::vector<char> claimed(static_cast<std::size_t>(g.num_nodes()), 0);
+  for (std::size_t k = 0; k < c.pairs.size(); ++k) {
+    const std::vector<int> pa = shortest_path(g, c.joins[k][0], c.pairs[k].a_node);
+    const std::vector<int> pb = shortest_path(g, c.joins[k][1], c.pairs[k].b_node);
+    Job j;
+    j.pair = static_cast<int>(k);
+    j.limb[0] = make_limb(g, adj, kg, hs, c.joins[k][0], c.pairs[k].a_node, c.joins[k][0] == c.joins[k][1] ? pb : std::vector<int>{}, opt);
+    j.limb[1] = make_limb(g, adj, kg, hs, c.joins[k][1], c.pairs[k].b_node, c.joins[k][0] == c.joins[k][1] ? pa : std::vector<int>{}, opt);
+    if (!j.limb[0].ok || !j.limb[1].ok) {
+      r.warnings.push_back("copy: pair " + std::to_string(k) + " skipped: " + (j.limb[0].ok ? j.limb[1].why : j.limb[0].why));
+      continue;
+    }
+    bool overlap = false, same = false;
+    for (int n = 0; n < g.num_nodes(); ++n) overlap |= j.limb[0].nodes[n] && j.limb[1].nodes[n];
+    for (const Job& o : jobs)
+      if (o.limb[0].cut == j.limb[0].cut && o.limb[1].cut == j.limb[1].cut) same = true;
+    if (same) continue;  // another pair of the same two limbs
+    for (const Job& o : jobs)
+      for (int s = 0; s < 2; ++s)
+        for (int t = 0; t < 2; ++t)
+          for (int n = 0; n < g.num_nodes() && !overlap; ++n) overlap |= o.limb[s].nodes[n] && j.limb[t].nodes[n];
+    if (overlap) {
+      r.warnings.push_back("copy: pair " + std::to_string(k) + " skipped: its limbs overlap another pair's");
+      continue;
+    }
+    for (int s = 0; s < 2; ++s)
+      for (int n = 0; n < g.num_nodes(); ++n)
+        if (j.limb[s].nodes[n]) claimed[n] = 1;
+    jobs.push_back(std::move(j));
+  }
+  // Unpaired lateral branches off the backbone's interior: a missing partner (SIS Fig. 11).
+  std::vector<char> paired(static_cast<std::size_t>(g.num_nodes()), 0);
+  for (const EndNodePair& p : pairs) {
+    if (p.a_node >= 0 && p.a_node < g.num_nodes()) paired[p.a_node] = 1;
+    if (p.b_node >= 0 && p.b_node < g.num_nodes()) paired[p.b_node] = 1;
+  }
+  const detail::PointTree vertex_tree(mesh.V);
+  if (opt.synthesize_missing)
+    for (const int e : hs.end_nodes) {
+      if (paired[e] || claimed[e]) continue;
+      const int join = hs.joining_node[e];
+      if (join < 0 || join == backbone.front() || join == backbone.back()) continue;  // a continuation of P
+      Limb L = make_limb(g, adj, kg, hs, join, e, {}, opt);
+      if (!L.ok) {
+        r.warnings.push_back("copy: unpaired branch to node " + std::to_string(e) + " not synthesized: " + L.why);
+        continue;
+      }
+      bool overlap = false;
+      for (int n = 0; n < g.num_nodes() && !overlap; ++n) overlap = L.nodes[n] && claimed[n];
+      if (overlap) continue;  // part of a paired limb: copied or removed with it
+      const Vec3 n = normal_at(join), pj = pos(g, join), tip = pos(g, e);
+      const double lateral = std::abs((tip - pj).dot(n));
+      const double branch_length = path_length(g, L.path);
+      if (lateral < opt.min_lateral_fraction * branch_length) continue;  // a central part
+      const Vec3 image = tip - 2.0 * (tip - pj).dot(n) * n;
+      const int near = vertex_tree.nearest(image);
+      if (near >= 0 && (mesh.V.row(near).transpose() - image).norm() < opt.free_tip_radii * L.radius) {
+        r.warnings.push_back("copy: unpaired branch to node " + std::to_string(e) +
+                             " not synthesized: its mirror image is occupied (an unmatched partner?)");
+        continue;
+      }
+      Job j;
+      j.synthesize = true;
+      j.limb[0] = std::move(L);
+      for (int m = 0; m < g.num_nodes(); ++m)
+        if (j.limb[0].nodes[m]) claimed[m] = 1;
+      jobs.push_back(std::move(j));
+    }
+  r.seconds.regions = clock.seconds();
+
+  // Surgery, one limb at a time on the current surface.
+  clock.restart();
+  Work w;
+  w.V = mesh.V;
+  for (int f = 0; f < mesh.num_faces(); ++f) w.F.push_back({mesh.F(f, 0), mesh.F(f, 1), mesh.F(f, 2)});
+  w.origin.resize(static_cast<std::size_t>(mesh.num_vertices()));
+  std::iota(w.origin.begin(), w.origin.end(), 0);
+  w.copy_of.assign(static_cast<std::size_t>(mesh.num_vertices()), -1);
+  {
+    Mesh m0;
+    if (!to_cgal(w.V, w.F, m0) || !CGAL::is_closed(m0))
+      r.warnings.push_back("copy: the input is not a closed manifold; limbs are copied but the output may be open");
+  }
+  for (std::size_t ji = 0; ji < jobs.size(); ++ji) {
+    report_progress(opt.progress, "copy", static_cast<double>(ji) / static_cast<double>(jobs.size()));
+    const Job& j = jobs[ji];
+    CopiedBranch cb;
+    cb.pair = j.pair;
+    cb.synthesized = j.synthesize;
+    std::vector<char> region[2];
+    bool ok[2] = {false, !j.synthesize};
+    region[0] = limb_faces(w, vertex_node, j.limb[0], ok[0]);
+    if (!j.synthesize) region[1] = limb_faces(w, vertex_node, j.limb[1], ok[1]);
+    std::string what = j.synthesize ? "synthesis of node " + std::to_string(j.limb[0].end)
+                                    : "pair " + std::to_string(j.pair);
+    if (!ok[0] || !ok[1]) {
+      r.warnings.push_back("copy: " + what + " skipped: no clean surface patch for a limb");
+      continue;
+    }
+    // Source and target.
+    int src = 0;
+    const Vec3 n0 = normal_at(j.limb[0].join);
+    const double side0 = region_side(w, region[0], pos(g, j.limb[0].join), n0);
+    bool left0 = side0 >= 0;
+    if (!j.synthesize) {
+      const double side1 = region_side(w, region[1], pos(g, j.limb[1].join), normal_at(j.limb[1].join));
+      if ((side0 >= 0) == (side1 >= 0)) left0 = side0 >= side1;  // both on one side: the more +n is left
+      const double a0 = region_area(w, region[0]), a1 = region_area(w, region[1]);
+      switch (opt.from) {
+        case CopySource::Left: src = left0 ? 0 : 1; break;
+        case CopySource::Right: src = left0 ? 1 : 0; break;
+        case CopySource::Auto:
+          if (j.limb[0].end_nodes != j.limb[1].end_nodes) {
+            src = j.limb[0].end_nodes > j.limb[1].end_nodes ? 0 : 1;
+          } else if (std::abs(a0 - a1) > opt.auto_area_tolerance * 0.5 * (a0 + a1)) {
+            src = a0 > a1 ? 0 : 1;
+          } else {
+            src = left0 ? 0 : 1;
+          }
+          break;
+      }
+      cb.target_end = j.limb[1 - src].end;
+      cb.target_cut = j.limb[1 - src].cut;
+      cb.target_area = src == 0 ? a1 : a0;
+      cb.target_length = j.limb[1 - src].length;
+      cb.source_area = src == 0 ? a0 : a1;
+    } else {
+      cb.source_area = region_area(w, region[0]);
+    }
+    const Limb& S = j.limb[src];
+    cb.source_end = S.end, cb.source_cut = S.cut, cb.source_length = S.length;
+    cb.source_left = (src == 0) == left0;
+    {
+      std::vector<char> vs(w.V.rows(), 0), vt(w.V.rows(), 0);
+      for (std::size_t f = 0; f < w.F.size(); ++f)
+        for (const int v : w.F[f]) {
+          if (region[src][f]) vs[v] = 1;
+          if (!j.synthesize && region[1 - src][f]) vt[v] = 1;
+        }
+      cb.source_vertices = static_cast<int>(std::count(vs.begin(), vs.end(), 1));
+      cb.removed_vertices = static_cast<int>(std::count(vt.begin(), vt.end(), 1));
+    }
+    // The reflection: across the local plane at the source's join, moved along the backbone
+    // to the target's join.
+    Reflection R;
+    R.p = pos(g, S.join);
+    R.n = normal_at(S.join);
+    if (!j.synthesize) R.shift = pos(g, j.limb[1 - src].join) - R.p;
+    MatX3d PV;
+    std::vector<Tri> PF;
+    std::vector<int> piece_copy_of;
+    mirrored_piece(w, region[src], R, PV, PF, piece_copy_of);
+    // The body: the target limb cut away and capped.
+    std::vector<Tri> body;
+    for (std::size_t f = 0; f < w.F.size(); ++f)
+      if (j.synthesize || !region[1 - src][f]) body.push_back(w.F[f]);
+    Mesh mb, mp, out;
+    std::string failure;
+    try {
+      if (!to_cgal(w.V, body, mb)) failure = "the body cannot be loaded";
+      if (failure.empty() && !j.synthesize) fill_holes(mb);
+      if (failure.empty() && (!to_cgal(PV, PF, mp) || PMP::does_self_intersect(mp)))
+        failure = "the limb's surface patch intersects itself";
+      // Close the copy: a cone into the body (the union hides it), at the chosen depth, then
+      // at half of it; else CGAL's hole filling (a cap at the cut, which the union shows where
+      // it is outside the body).
+      if (failure.empty()) {
+        const int apex = static_cast<int>(PV.rows()) - 1;
+        const Vec3 cut = pos(g, S.cut);
+        bool closed = false;
+        for (const double depth : {1.0, 0.5}) {
+          PV.row(apex) = R.apply(cut + depth * (S.apex - cut)).transpose();
+          if (to_cgal(PV, with_cone(PF, apex), mp) && CGAL::is_closed(mp) && !PMP::does_self_intersect(mp)) {
+            closed = true;
+            break;
+          }
+        }
+        if (!closed && to_cgal(PV, PF, mp)) {
+          fill_holes(mp);
+          closed = CGAL::is_closed(mp) && !PMP::does_self_intersect(mp);
+          if (closed) r.warnings.push_back("copy: " + what + ": the copy is capped at the cut (a cone into the body "
+                                           "intersected it)");
+        }
+        if (!closed) failure = "the copy could not be closed without self-intersections";
+      }
+      const int cc_before = failure.empty() ? components(mb) : 0;
+      if (failure.empty() &&
+          !PMP::corefine_and_compute_union(mb, mp, out, CGAL::parameters::throw_on_self_intersection(true),
+                                           CGAL::parameters::throw_on_self_intersection(true)))
+        failure = "the union is not a manifold";
+      if (failure.empty() && components(out) != cc_before) failure = "the copy does not touch the body";
+    } catch (const std::exception& e) {
+      failure = std::string("CGAL: ") + e.what();
+    }
+    if (!failure.empty()) {
+      r.warnings.push_back("copy: " + what + " skipped: " + failure);
+      continue;
+    }
+    PositionIndex index;
+    for (int v = 0; v < w.V.rows(); ++v) index.add(w.V.row(v).transpose(), {w.origin[v], w.copy_of[v]});
+    for (int v = 0; v < PV.rows(); ++v) index.add(PV.row(v).transpose(), {-1, piece_copy_of[v]});
+    index.finish();
+    w = from_cgal(out, index);
+    r.copied.push_back(cb);
+  }
+  r.seconds.surgery = clock.seconds();
+
+  // Output and maps.
+  const int nv = static_cast<int>(w.V.rows());
+  r.mesh.V = w.V;
+  r.mesh.F.resize(static_cast<long>(w.F.size()), 3);
+  for (std::size_t f = 0; f < w.F.size(); ++f)
+    r.mesh.F.row(static_cast<long>(f)) << w.F[f][0], w.F[f][1], w.F[f][2];
+  r.vertex_map_old_to_new.assign(static_cast<std::size_t>(mesh.num_vertices()), -1);
+  for (int v = 0; v < nv; ++v)
+    if (w.origin[v] >= 0 && r.vertex_map_old_to_new[w.origin[v]] < 0) r.vertex_map_old_to_new[w.origin[v]] = v;
+  r.vertex_map_new_to_old = w.origin;
+  r.copy_of = w.copy_of;
+  r.symmetric_map.resize(static_cast<std::size_t>(nv));
+  std::iota(r.symmetric_map.begin(), r.symmetric_map.end(), 0);
+  for (int v = 0; v < nv; ++v)
+    if (w.copy_of[v] >= 0) {
+      const int s = r.vertex_map_old_to_new[w.copy_of[v]];
+      if (s >= 0) r.symmetric_map[v] = s, r.symmetric_map[s] = v;
+    }
+  r.seconds.total = total.seconds();
+  report_progress(opt.progress, "copy", 1);
+  return r;
+}
+
+}  // namespace skelsym

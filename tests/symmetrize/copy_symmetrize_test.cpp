@@ -1,0 +1,285 @@
+// Copy mode (docs/symmetrize.md, "Copy mode"): a missing limb is synthesized at the mirror of
+// its partner with the partner's length, asymmetric limbs are replaced by the mirror image of
+// the chosen side, outputs are closed manifolds without self-intersections, the vertex maps
+// hold, and the same input gives the same output.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <set>
+
+#include "skelsym/backbone/backbone.h"
+#include "skelsym/core/exceptions.h"
+#include "skelsym/io/mesh_io.h"
+#include "skelsym/mesh/mesh_check.h"
+#include "skelsym/mesh/self_intersection.h"
+#include "skelsym/skeleton/extract_skeleton.h"
+#include "skelsym/symmetrize/copy_symmetrize.h"
+#include "support/data_paths.h"
+#include "support/figure_generator.h"
+#include "support/symmetry_eval.h"
+
+using namespace skelsym;
+using namespace skelsym::test;
+
+namespace {
+
+struct CopyRun {
+  BackboneResult backbone;
+  CopyResult result;
+};
+
+CopyRun run_copy(const SurfaceMesh& mesh, const CopyOptions& co = {}) {
+  CopyRun c;
+  const SkeletonExtractionResult sk = extract_skeleton(mesh);
+  c.backbone = detect_backbone(sk.skeleton, BackboneOptions::recommended());
+  c.result = copy_symmetrize(mesh, c.backbone.skeleton, c.backbone.path, c.backbone.pairs, co);
+  return c;
+}
+
+// The generated figures' mirror plane is x = 0 (figure_generator.h).
+Vec3 mirror_x(const Vec3& p) { return {-p.x(), p.y(), p.z()}; }
+
+// Whether the backbone paired exactly the figure's present left/right limbs.
+bool solved(const Figure& f, const BackboneResult& b) {
+  auto limb_at = [&](const Vec3& q) {
+    int best = -1;
+    double d = 0.15 * f.size;
+    for (const Limb& l : f.limbs)
+      if ((l.tip - q).norm() < d) d = (l.tip - q).norm(), best = l.id;
+    return best;
+  };
+  std::set<std::pair<int, int>> found, expected;
+  for (const auto& p : f.pairs) expected.insert({std::min(p[0], p[1]), std::max(p[0], p[1])});
+  for (const auto& p : b.pairs) {
+    const int x = limb_at(b.skeleton.positions.row(p.a_node).transpose());
+    const int y = limb_at(b.skeleton.positions.row(p.b_node).transpose());
+    found.insert({std::min(x, y), std::max(x, y)});
+  }
+  return found == expected;
+}
+
+// Closed, manifold, oriented, one piece, no self-intersection.
+void check_valid(const SurfaceMesh& m) {
+  const MeshCheck mc = check_mesh(m);
+  INFO(mc.summary());
+  CHECK(mc.closed);
+  CHECK(mc.manifold);
+  CHECK(mc.oriented);
+  CHECK(mc.components == 1);
+  CHECK(mc.signed_volume > 0);
+  CHECK(count_self_intersections(m, 10) == 0);
+}
+
+// Every kept vertex is at its input position and the two maps are inverse to each other.
+void check_maps(const SurfaceMesh& in, const CopyResult& r) {
+  REQUIRE(static_cast<int>(r.vertex_map_old_to_new.size()) == in.num_vertices());
+  REQUIRE(static_cast<int>(r.vertex_map_new_to_old.size()) == r.mesh.num_vertices());
+  REQUIRE(static_cast<int>(r.symmetric_map.size()) == r.mesh.num_vertices());
+  int bad = 0;
+  for (int v = 0; v < in.num_vertices(); ++v) {
+    const int w = r.vertex_map_old_to_new[v];
+    if (w < 0) continue;
+    if (r.vertex_map_new_to_old[w] != v || r.mesh.V.row(w) != in.V.row(v)) ++bad;
+  }
+  CHECK(bad == 0);
+  int not_involution = 0;
+  for (int v = 0; v < r.mesh.num_vertices(); ++v) not_involution += r.symmetric_map[r.symmetric_map[v]] != v;
+  CHECK(not_involution == 0);
+}
+
+// A limb measured on the output: the geodesic from its root ring to its tip vertex.
+// `root` and `tip` are positions on the input figure; `map` takes them to output vertices:
+// either through the vertex map (a kept limb) or to the nearest output vertex of a position
+// (a copied limb, located by the ground truth, not by the copy's bookkeeping). Returns the
+// length and, for positions, the largest snapping distance.
+struct Measured {
+  double length = 0, snap = 0;
+};
+
+Measured measure_at(const SurfaceMesh& out, const std::vector<Vec3>& root, const Vec3& tip) {
+  Measured m;
+  auto nearest = [&](const Vec3& p) {
+    int best = 0;
+    double d = std::numeric_limits<double>::infinity();
+    for (int v = 0; v < out.num_vertices(); ++v) {
+      const double e = (out.V.row(v).transpose() - p).squaredNorm();
+      if (e < d) d = e, best = v;
+    }
+    m.snap = std::max(m.snap, std::sqrt(d));
+    return best;
+  };
+  std::vector<int> sources;
+  for (const Vec3& p : root) sources.push_back(nearest(p));
+  const int t = nearest(tip);
+  GeodesicSolver solver(out);
+  m.length = solver.distance(sources, t);
+  return m;
+}
+
+std::vector<Vec3> positions(const SurfaceMesh& m, const std::vector<int>& ids, bool mirrored) {
+  std::vector<Vec3> out;
+  for (const int v : ids) out.push_back(mirrored ? mirror_x(m.V.row(v).transpose()) : Vec3(m.V.row(v).transpose()));
+  return out;
+}
+
+}  // namespace
+
+TEST_CASE("copy mode synthesizes a missing arm with its partner's length", "[copy][generated][slow]") {
+  int solved_figures = 0;
+  for (std::uint32_t seed = 1; seed <= 3; ++seed) {
+    FigureOptions fo = human_preset(seed);
+    fo.remove_limbs = {0};  // the left arm; its partner is limb 1
+    const Figure f = make_figure(fo);
+    const CopyRun c = run_copy(f.mesh);
+    if (!solved(f, c.backbone)) {
+      WARN("seed " << seed << ": backbone did not pair the legs (detection, not copy mode)");
+      continue;
+    }
+    ++solved_figures;
+    INFO("seed " << seed);
+    const CopyResult& r = c.result;
+    for (const auto& w : r.warnings) WARN(w);
+    int synthesized = 0;
+    for (const CopiedBranch& b : r.copied) synthesized += b.synthesized;
+    CHECK(synthesized == 1);  // the arm; not the head (a backbone end)
+    check_valid(r.mesh);
+    check_maps(f.mesh, r);
+    CHECK(r.mesh.num_vertices() > f.mesh.num_vertices());
+
+    const LimbSampling ls = sample_limbs(f);
+    const LimbSample* partner = ls.limb(1);
+    REQUIRE(partner != nullptr);
+    const Measured kept = measure_at(r.mesh, positions(f.mesh, partner->root, false), f.mesh.V.row(partner->tip));
+    const Measured made =
+        measure_at(r.mesh, positions(f.mesh, partner->root, true), mirror_x(f.mesh.V.row(partner->tip).transpose()));
+    const double ratio = made.length / kept.length;
+    WARN("seed " << seed << ": partner arm " << kept.length << ", synthesized arm " << made.length << " (ratio "
+                 << ratio << "), farthest ground-truth point from the new surface " << made.snap
+                 << " (tip radius " << f.limb(1)->radius_tip << "), vertices " << f.mesh.num_vertices() << " -> "
+                 << r.mesh.num_vertices() << ", " << r.seconds.total << " s");
+    CHECK(kept.snap == 0.0);  // the partner is kept as it was
+    // The new arm lies where the partner's mirror image is: every root-ring and tip point
+    // of the mirrored partner has surface within one tip radius (the plane is estimated
+    // from the legs, not known).
+    CHECK(made.snap <= f.limb(1)->radius_tip);
+    CHECK(std::abs(ratio - 1.0) <= 0.03);
+  }
+  CHECK(solved_figures >= 2);
+}
+
+TEST_CASE("copy --from left gives the right limbs the left limbs' length", "[copy][generated][slow]") {
+  int solved_figures = 0;
+  for (std::uint32_t seed = 1; seed <= 2; ++seed) {
+    const FigureOptions fo = human_preset(seed);  // right limbs 20% longer, posed independently
+    REQUIRE(fo.length_asymmetry == Approx(0.2));
+    const Figure f = make_figure(fo);
+    CopyOptions co;
+    co.from = CopySource::Left;
+    const CopyRun c = run_copy(f.mesh, co);
+    if (!solved(f, c.backbone)) continue;
+    ++solved_figures;
+    const CopyResult& r = c.result;
+    for (const auto& w : r.warnings) WARN(w);
+    CHECK(r.copied.size() == f.pairs.size());
+    for (const CopiedBranch& b : r.copied) {
+      CHECK(b.source_left);
+      CHECK_FALSE(b.synthesized);
+    }
+    check_valid(r.mesh);
+    check_maps(f.mesh, r);
+    const LimbSampling ls = sample_limbs(f);
+    GeodesicSolver input(f.mesh);
+    for (const auto& p : f.pairs) {
+      INFO("seed " << seed << " pair " << p[0] << "/" << p[1]);
+      const LimbSample* left = ls.limb(p[0]);
+      const LimbSample* right = ls.limb(p[1]);
+      const double right_before = input.distance(right->root, right->tip);
+      const Measured l = measure_at(r.mesh, positions(f.mesh, left->root, false), f.mesh.V.row(left->tip));
+      const Measured rr =
+          measure_at(r.mesh, positions(f.mesh, left->root, true), mirror_x(f.mesh.V.row(left->tip).transpose()));
+      WARN("seed " << seed << " pair " << p[0] << "/" << p[1] << ": left " << l.length << ", right before "
+                   << right_before << ", right after " << rr.length << " (ratio to left " << rr.length / l.length
+                   << "), snap " << rr.snap);
+      CHECK(l.snap == 0.0);
+      CHECK(right_before / l.length > 1.1);  // the asymmetry was there
+      CHECK(rr.snap <= f.limb(p[0])->radius_tip);
+      CHECK(std::abs(rr.length / l.length - 1.0) <= 0.03);
+      // The old right tip is gone: no surface remains where it was.
+      const Vec3 old_tip = f.mesh.V.row(right->tip).transpose();
+      double nearest = std::numeric_limits<double>::infinity();
+      for (int v = 0; v < r.mesh.num_vertices(); ++v) nearest = std::min(nearest, (r.mesh.V.row(v).transpose() - old_tip).norm());
+      CHECK(nearest > f.limb(p[1])->radius_tip);
+    }
+  }
+  CHECK(solved_figures >= 1);
+}
+
+TEST_CASE("copy mode on a real mesh gives a closed manifold", "[copy][real][slow]") {
+  const SurfaceMesh mesh = read_mesh(shared_data("meshes/cgal/homer.off"));
+  const CopyRun c = run_copy(mesh);
+  const CopyResult& r = c.result;
+  for (const auto& w : r.warnings) WARN(w);
+  CHECK(r.copied.size() == 2);  // hands and feet
+  check_valid(r.mesh);
+  check_maps(mesh, r);
+  int kept = 0, copies = 0;
+  for (const int v : r.vertex_map_old_to_new) kept += v >= 0;
+  for (const int v : r.copy_of) copies += v >= 0;
+  WARN("homer: " << mesh.num_vertices() << " -> " << r.mesh.num_vertices() << " vertices, " << kept << " kept, "
+                 << copies << " copied, " << r.seconds.total << " s");
+  CHECK(kept < mesh.num_vertices());  // the replaced limbs are gone
+  CHECK(copies > 0);
+}
+
+TEST_CASE("copy mode: the same input gives the same output, and synthesis can be turned off", "[copy][generated]") {
+  FigureOptions fo = human_preset(1);
+  fo.remove_limbs = {0};
+  fo.voxel = 0.02;  // a coarser figure: this test is about repeatability, not accuracy
+  const Figure f = make_figure(fo);
+  const SkeletonExtractionResult sk = extract_skeleton(f.mesh);
+  const BackboneResult b = detect_backbone(sk.skeleton, BackboneOptions::recommended());
+  const CopyResult r1 = copy_symmetrize(f.mesh, b.skeleton, b.path, b.pairs);
+  const CopyResult r2 = copy_symmetrize(f.mesh, b.skeleton, b.path, b.pairs);
+  CHECK(r1.mesh.V == r2.mesh.V);
+  CHECK(r1.mesh.F == r2.mesh.F);
+  CHECK(r1.vertex_map_old_to_new == r2.vertex_map_old_to_new);
+  CHECK(r1.symmetric_map == r2.symmetric_map);
+  CopyOptions off;
+  off.synthesize_missing = false;
+  off.from = CopySource::Left;
+  const CopyResult r3 = copy_symmetrize(f.mesh, b.skeleton, b.path, b.pairs, off);
+  for (const CopiedBranch& x : r3.copied) CHECK_FALSE(x.synthesized);
+  CHECK(r3.copied.size() + 1 == r1.copied.size());
+}
+
+TEST_CASE("copy mode refuses bad input with a message", "[copy]") {
+  CHECK(parse_copy_source("left") == CopySource::Left);
+  CHECK(parse_copy_source("right") == CopySource::Right);
+  CHECK(parse_copy_source("auto") == CopySource::Auto);
+  CHECK_THROWS_AS(parse_copy_source("up"), InvalidInput);
+  const SurfaceMesh mesh = read_mesh(shared_data("meshes/cgal/homer.off"));
+  const SkeletonExtractionResult sk = extract_skeleton(mesh);
+  const BackboneResult b = detect_backbone(sk.skeleton, BackboneOptions::recommended());
+  CHECK_THROWS_AS(copy_symmetrize(SurfaceMesh{}, b.skeleton, b.path, b.pairs), InvalidInput);
+  SurfaceMesh nan = mesh;
+  nan.V(3, 1) = std::nan("");
+  CHECK_THROWS_AS(copy_symmetrize(nan, b.skeleton, b.path, b.pairs), InvalidInput);
+  CHECK_THROWS_AS(copy_symmetrize(mesh, b.skeleton, b.path, {}), InvalidInput);
+  const SurfaceMesh small = read_mesh(shared_data("meshes/cgal/cactus.off"));
+  CHECK_THROWS_AS(copy_symmetrize(small, b.skeleton, b.path, b.pairs), InvalidInput);
+  CopyOptions bad;
+  bad.body_radius_factor = 0.5;
+  CHECK_THROWS_AS(copy_symmetrize(mesh, b.skeleton, b.path, b.pairs, bad), InvalidInput);
+}
+
+TEST_CASE("count_self_intersections finds a crossing", "[copy][mesh]") {
+  // Two triangles piercing each other, and the same two apart.
+  SurfaceMesh m;
+  m.V.resize(6, 3);
+  m.V << 0, 0, 0, 1, 0, 0, 0, 1, 0, 0.2, 0.2, -0.5, 0.2, 0.2, 0.5, 0.8, 0.8, 0.0;
+  m.F.resize(2, 3);
+  m.F << 0, 1, 2, 3, 4, 5;
+  CHECK(count_self_intersections(m) == 1);
+  m.V.block(3, 2, 3, 1).array() += 2.0;
+  CHECK(count_self_intersections(m) == 0);
+}
