@@ -24,6 +24,24 @@ using Face = Mesh::Face_index;
 // Stops the enumeration once enough pairs are found.
 struct Enough {};
 
+// Counts face pairs into *n and stops the enumeration at `max` (CGAL has no early exit).
+struct Counter {
+  using iterator_category = std::output_iterator_tag;
+  using value_type = void;
+  using difference_type = std::ptrdiff_t;
+  using pointer = void;
+  using reference = void;
+  int* n;
+  int max;
+  Counter& operator*() { return *this; }
+  Counter& operator++() { return *this; }
+  Counter operator++(int) { return *this; }
+  Counter& operator=(const std::pair<Face, Face>&) {
+    if (++*n >= max && max > 0) throw Enough{};
+    return *this;
+  }
+};
+
 }  // namespace
 
 int count_self_intersections(const SurfaceMesh& mesh, int max_pairs) {
@@ -38,23 +56,6 @@ int count_self_intersections(const SurfaceMesh& mesh, int max_pairs) {
       throw InvalidInput("count_self_intersections: face " + std::to_string(f) +
                          " cannot be added (non-manifold or inconsistently oriented mesh)");
   int count = 0;
-  // A counting output iterator that can stop early (CGAL has no early-exit parameter).
-  struct Counter {
-    using iterator_category = std::output_iterator_tag;
-    using value_type = void;
-    using difference_type = std::ptrdiff_t;
-    using pointer = void;
-    using reference = void;
-    int* n;
-    int max;
-    Counter& operator*() { return *this; }
-    Counter& operator++() { return *this; }
-    Counter operator++(int) { return *this; }
-    Counter& operator=(const std::pair<Face, Face>&) {
-      if (++*n >= max && max > 0) throw Enough{};
-      return *this;
-    }
-  };
   try {
     CGAL::Polygon_mesh_processing::self_intersections(m, Counter{&count, max_pairs});
   } catch (const Enough&) {

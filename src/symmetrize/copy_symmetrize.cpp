@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdio>
 #include <iterator>
 #include <limits>
 #include <numeric>
@@ -25,10 +26,8 @@
 
 #include "skelsym/core/exceptions.h"
 #include "skelsym/core/stopwatch.h"
-#include "skelsym/skeleton/bones.h"
 #include "skelsym/skeleton/key_graph.h"
 #include "skelsym/skeleton/skeleton_paths.h"
-#include "skelsym/symmetrize/skeleton_mirror.h"
 #include "skelsym/symmetrize/skinning.h"
 #include "../detail/point_tree.h"
 
@@ -278,7 +277,7 @@ struct Limb {
 // share) excluded from where it may be cut.
 Limb make_limb(const SkeletonGraph& g, const std::vector<std::vector<int>>& adj, const KeyGraph& kg,
                const HangingSubtrees& hs, int join, int end, const std::vector<int>& partner_path,
-               const CopyOptions& opt) {
+               const CopyOptions& opt, bool along_backbone = false) {
   Limb L;
   L.end = end, L.join = join;
   L.path = shortest_path(g, join, end);
@@ -332,7 +331,7 @@ Limb make_limb(const SkeletonGraph& g, const std::vector<std::vector<int>>& adj,
     for (const int m : adj[n]) {
       if (m == before && n == L.cut) continue;
       if (L.nodes[m]) continue;
-      if (hs.path_position[m] >= 0) {
+      if (hs.path_position[m] >= 0 && !along_backbone) {
         L.why = "the sub-tree beyond node " + std::to_string(L.cut) + " reaches the backbone (a skeleton loop)";
         return L;
       }
@@ -504,11 +503,45 @@ CopyResult copy_symmetrize(const SurfaceMesh& mesh, const SkeletonGraph& skeleto
   const KeyGraph kg = key_graph(g);
   const auto adj = adjacency_lists(g);
   const HangingSubtrees hs = hanging_subtrees(g, backbone);
-  // The local mirror planes come from the pairs' left-right directions (skeleton_mirror.h).
-  const BoneSet bones = skeleton_bones(g, kg, g.normalization.length_from_unit(0.02));
-  const SkeletonMirror mirror(g, c, bones);
-  const std::vector<Vec3>& normals = mirror.backbone_normals();
-  auto normal_at = [&](int join) { return oriented(normals[static_cast<std::size_t>(hs.path_position[join])]); };
+  // Mirror-plane normals: per pair, its left-right direction (the vector between the points
+  // at 20% of its two branches, as in skeleton_mirror.h) made perpendicular to the backbone
+  // tangent at its joins; a node of P takes the normal of the pair joining nearest to it
+  // along P. Unlike SkeletonMirror's frames transported along P, this does not turn with a
+  // backbone that bends into a limb (as when P runs through the lone arm of a figure whose
+  // other arm is missing, measured: docs/symmetrize.md).
+  std::vector<double> arc(backbone.size(), 0.0);
+  for (std::size_t i = 1; i < backbone.size(); ++i) arc[i] = arc[i - 1] + edge_length(g, backbone[i - 1], backbone[i]);
+  std::vector<std::pair<double, Vec3>> pair_normals;  // (arc position, normal)
+  for (std::size_t k = 0; k < c.pairs.size(); ++k) {
+    std::vector<int> A = shortest_path(g, c.joins[k][0], c.pairs[k].a_node);
+    std::vector<int> B = shortest_path(g, c.joins[k][1], c.pairs[k].b_node);
+    const Limb la = make_limb(g, adj, kg, hs, c.joins[k][0], c.pairs[k].a_node, c.joins[k][0] == c.joins[k][1] ? B : std::vector<int>{}, opt);
+    const Limb lb = make_limb(g, adj, kg, hs, c.joins[k][1], c.pairs[k].b_node, c.joins[k][0] == c.joins[k][1] ? A : std::vector<int>{}, opt);
+    std::size_t common = 0;
+    while (common + 1 < A.size() && common + 1 < B.size() && A[common + 1] == B[common + 1]) ++common;
+    A.erase(A.begin(), A.begin() + static_cast<long>(common));
+    B.erase(B.begin(), B.begin() + static_cast<long>(common));
+    const int ia = hs.path_position[c.joins[k][0]], ib = hs.path_position[c.joins[k][1]];
+    const int lo = std::max(0, std::min(ia, ib) - 1), hi = std::min<int>(static_cast<int>(backbone.size()) - 1, std::max(ia, ib) + 1);
+    Vec3 t = pos(g, backbone[hi]) - pos(g, backbone[lo]);
+    t = t.norm() > 0 ? Vec3(t.normalized()) : Vec3::Zero();
+    // Where the two limbs leave the body (their cut nodes): set by the body, not by the
+    // limbs' poses; the points at 20% of the branches (SkeletonMirror's) carry the pose and
+    // tilted the plane by up to 22° on generated figures posed independently.
+    const Vec3 v = la.cut >= 0 && lb.cut >= 0 ? Vec3(pos(g, la.cut) - pos(g, lb.cut))
+                                              : Vec3(point_at_ratio(g, A, 0.2) - point_at_ratio(g, B, 0.2));
+    const Vec3 vp = v - v.dot(t) * t;
+    if (vp.norm() <= 1e-12) continue;
+    pair_normals.push_back({0.5 * (arc[ia] + arc[ib]), oriented(vp.normalized())});
+  }
+  if (pair_normals.empty()) throw InvalidInput("copy_symmetrize: no pair gives a left-right direction");
+  auto normal_at = [&](int node) {
+    const double a = arc[static_cast<std::size_t>(hs.path_position[node])];
+    std::size_t best = 0;
+    for (std::size_t k = 1; k < pair_normals.size(); ++k)
+      if (std::abs(pair_normals[k].first - a) < std::abs(pair_normals[best].first - a)) best = k;
+    return pair_normals[best].second;
+  };
   r.seconds.correspondence = clock.seconds();
 
   // Limbs of the pairs; pairs whose branches end in the same limbs (fingers under one arm)
@@ -557,12 +590,36 @@ CopyResult copy_symmetrize(const SurfaceMesh& mesh, const SkeletonGraph& skeleto
     if (p.b_node >= 0 && p.b_node < g.num_nodes()) paired[p.b_node] = 1;
   }
   const detail::PointTree vertex_tree(mesh.V);
+  // Candidates: end nodes off P joining its interior, and P's own end branches (from an end
+  // of P to the first junction on it): the backbone search may run P through a limb whose
+  // partner is missing, since an end of P matches itself with affinity 1 (A.2).
+  struct Candidate {
+    int end, join;
+    bool along_backbone;
+  };
+  std::vector<Candidate> candidates;
+  for (const int e : hs.end_nodes) {
+    const int join = hs.joining_node[e];
+    if (join < 0 || join == backbone.front() || join == backbone.back()) continue;  // a continuation of P
+    candidates.push_back({e, join, false});
+  }
+  for (const bool front : {true, false}) {
+    if (backbone.size() < 3) break;
+    const int e = front ? backbone.front() : backbone.back();
+    if (kg.degree[e] != 1) continue;
+    for (std::size_t i = 1; i + 1 < backbone.size(); ++i) {
+      const int n = backbone[front ? i : backbone.size() - 1 - i];
+      if (kg.degree[n] >= 3) {
+        candidates.push_back({e, n, true});
+        break;
+      }
+    }
+  }
   if (opt.synthesize_missing)
-    for (const int e : hs.end_nodes) {
+    for (const Candidate& cand : candidates) {
+      const int e = cand.end, join = cand.join;
       if (paired[e] || claimed[e]) continue;
-      const int join = hs.joining_node[e];
-      if (join < 0 || join == backbone.front() || join == backbone.back()) continue;  // a continuation of P
-      Limb L = make_limb(g, adj, kg, hs, join, e, {}, opt);
+      Limb L = make_limb(g, adj, kg, hs, join, e, {}, opt, cand.along_backbone);
       if (!L.ok) {
         r.warnings.push_back("copy: unpaired branch to node " + std::to_string(e) + " not synthesized: " + L.why);
         continue;
@@ -662,12 +719,13 @@ CopyResult copy_symmetrize(const SurfaceMesh& mesh, const SkeletonGraph& skeleto
       cb.source_vertices = static_cast<int>(std::count(vs.begin(), vs.end(), 1));
       cb.removed_vertices = static_cast<int>(std::count(vt.begin(), vt.end(), 1));
     }
-    // The reflection: across the local plane at the source's join, moved along the backbone
-    // to the target's join.
+    // The reflection: across the local plane at the source's join. Not moved to the target's
+    // join: where the skeletonizer puts joining nodes differs between the sides by a few
+    // nodes even on exactly symmetric attachments (the generated figures), and the mirror
+    // image of the source is what a copy means.
     Reflection R;
     R.p = pos(g, S.join);
     R.n = normal_at(S.join);
-    if (!j.synthesize) R.shift = pos(g, j.limb[1 - src].join) - R.p;
     MatX3d PV;
     std::vector<Tri> PF;
     std::vector<int> piece_copy_of;
@@ -680,7 +738,21 @@ CopyResult copy_symmetrize(const SurfaceMesh& mesh, const SkeletonGraph& skeleto
     std::string failure;
     try {
       if (!to_cgal(w.V, body, mb)) failure = "the body cannot be loaded";
-      if (failure.empty() && !j.synthesize) fill_holes(mb);
+      if (failure.empty() && !j.synthesize) {
+        fill_holes(mb);
+        // A faired patch may bulge into a neighbouring limb (a leg's hole next to the other
+        // leg): then a flat one.
+        if (PMP::does_self_intersect(mb)) {
+          to_cgal(w.V, body, mb);
+          std::vector<Mesh::Halfedge_index> borders;
+          PMP::extract_boundary_cycles(mb, std::back_inserter(borders));
+          for (const auto h : borders) {
+            std::vector<Mesh::Face_index> nf;
+            PMP::triangulate_hole(mb, h, std::back_inserter(nf));
+          }
+          if (PMP::does_self_intersect(mb)) failure = "the capped body intersects itself";
+        }
+      }
       if (failure.empty() && (!to_cgal(PV, PF, mp) || PMP::does_self_intersect(mp)))
         failure = "the limb's surface patch intersects itself";
       // Close the copy: a cone into the body (the union hides it), at the chosen depth, then
@@ -711,6 +783,9 @@ CopyResult copy_symmetrize(const SurfaceMesh& mesh, const SkeletonGraph& skeleto
                                            CGAL::parameters::throw_on_self_intersection(true)))
         failure = "the union is not a manifold";
       if (failure.empty() && components(out) != cc_before) failure = "the copy does not touch the body";
+      // Corefinement rounds intersection points to doubles (Epick): rarely that makes the
+      // result intersect itself; such a limb is not taken, so the output stays valid.
+      if (failure.empty() && PMP::does_self_intersect(out)) failure = "the union intersects itself";
     } catch (const std::exception& e) {
       failure = std::string("CGAL: ") + e.what();
     }

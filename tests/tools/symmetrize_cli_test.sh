@@ -98,6 +98,7 @@ PY
 expect 2 "--from bad value" -- "$tool" "$mesh" -o "$work/x.off" --mode copy --from up
 expect 1 "--from without copy mode" -- "$tool" "$mesh" -o "$work/x.off" --from left
 expect 1 "--skeleton-out in copy mode" -- "$tool" "$mesh" -o "$work/x.off" --mode copy --skeleton-out "$work/s2.json"
+[ -e "$work/x.off" ] && { echo "FAIL output written on a copy-mode error"; fails=$((fails+1)); }
 expect 2 "bad mode" -- "$tool" "$mesh" -o "$work/x.off" --mode sideways
 expect 2 "no output" -- "$tool" "$mesh"
 echo "$passes passed, $fails failed"
