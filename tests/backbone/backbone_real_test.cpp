@@ -143,3 +143,70 @@ TEST_CASE("TOSCA: every reported pair is a ground-truth mirror pair, limbs all p
     }
   }
 }
+
+namespace {
+
+// The model's own extrinsic mirror plane, for models built in a symmetric rest pose: the
+// axis-aligned plane (near the bounding-box centre) that maps a vertex sample closest onto
+// itself. Returns the axis, the plane's coordinate and the mean mirror error / diagonal.
+struct MirrorPlane {
+  int axis = 0;
+  double at = 0.0, error = 0.0;
+  [[nodiscard]] Vec3 reflect(Vec3 p) const {
+    p(axis) = 2.0 * at - p(axis);
+    return p;
+  }
+};
+
+MirrorPlane fit_mirror_plane(const SurfaceMesh& m) {
+  std::vector<Vec3> sample;
+  const int step = std::max(1, m.num_vertices() / 1500);
+  for (int i = 0; i < m.num_vertices(); i += step) sample.push_back(m.V.row(i).transpose());
+  const Vec3 lo = m.V.colwise().minCoeff().transpose(), hi = m.V.colwise().maxCoeff().transpose();
+  MirrorPlane best;
+  best.error = std::numeric_limits<double>::infinity();
+  for (int axis = 0; axis < 3; ++axis)
+    for (int t = -10; t <= 10; ++t) {
+      MirrorPlane c;
+      c.axis = axis;
+      c.at = 0.5 * (lo(axis) + hi(axis)) + 0.005 * t * (hi(axis) - lo(axis));
+      double sum = 0.0;
+      for (const Vec3& p : sample) {
+        const Vec3 q = c.reflect(p);
+        double nearest = std::numeric_limits<double>::infinity();
+        for (const Vec3& r : sample) nearest = std::min(nearest, (r - q).squaredNorm());
+        sum += std::sqrt(nearest);
+      }
+      c.error = sum / static_cast<double>(sample.size()) / bounding_box_diagonal(m.V);
+      if (c.error < best.error) best = c;
+    }
+  return best;
+}
+
+}  // namespace
+
+TEST_CASE("animals in a symmetric rest pose: every pair mirrors across the model's plane", "[backbone][real][slow]") {
+  // Labels from the models' own extrinsic symmetry (the plane is fitted and checked, below).
+  // Failing models are listed in docs/backbone.md (limits): armadillo, the HSIS cow's udder.
+  for (const auto& [file, min_pairs] : std::vector<std::pair<std::string, int>>{
+           {"meshes/cgal/camel.off", 2},       {"meshes/cgal/cow.off", 2},
+           {"meshes/cgal/dino.off", 2},        {"meshes/cgal/triceratops.off", 2},
+           {"meshes/common3d/spot.obj", 2},    {"meshes/hsis_rigged/wolf_clean.obj", 2},
+           {"meshes/libigl/elephant.obj", 2},  {"meshes/libigl/camel_b.obj", 2}}) {
+    INFO(file);
+    const SurfaceMesh mesh = read_mesh(shared_data(file));
+    const MirrorPlane plane = fit_mirror_plane(mesh);
+    REQUIRE(plane.error < 0.015);  // the rest pose is symmetric, so the plane is a valid label
+    const double diagonal = bounding_box_diagonal(mesh.V);
+    SkeletonExtractionOptions so;
+    so.repair.keep_largest_component = true;  // the HSIS wolf has 3 components; its body is one
+    const BackboneResult r = detect_backbone(extract_skeleton(mesh, so).skeleton, BackboneOptions::recommended());
+    CHECK(static_cast<int>(r.pairs.size()) >= min_pairs);
+    for (const auto& p : r.pairs) {
+      const Vec3 a = r.skeleton.positions.row(p.a_node).transpose();
+      const Vec3 b = r.skeleton.positions.row(p.b_node).transpose();
+      INFO("pair at " << a.transpose() << " / " << b.transpose() << " (K_p " << p.affinity << ")");
+      CHECK((plane.reflect(a) - b).norm() / diagonal < 0.05);
+    }
+  }
+}

@@ -46,14 +46,14 @@ struct BackboneOptions {
   static BackboneOptions paper() { return {}; }
 
   /// The measured improvements over the paper (docs/backbone.md gives each one's effect):
-  /// σ_b = 0.06, limbs of one sub-tree matchable through a stem up to 0.08, the branch
+  /// σ_b = 0.06, limbs of one sub-tree matchable through a stem up to 0.12, the branch
   /// taper-profile term with σ_r = 0.1, and no match between end nodes whose SDF differ by a
   /// relative 0.2 or more (inner-branch contraction measured to hurt, so off). What the tools
   /// use by default.
   static BackboneOptions recommended() {
     BackboneOptions o;
     o.affinity.sigma_b = 0.06;
-    o.affinity.max_stem = 0.08;
+    o.affinity.max_stem = 0.12;
     o.affinity.sigma_r = 0.1;
     o.affinity.max_sdf_relative_difference = 0.2;
     return o;
