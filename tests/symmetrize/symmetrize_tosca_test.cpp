@@ -32,11 +32,11 @@ SymmetryMapScore tosca_score(const std::string& shape, double* violation) {
 }  // namespace
 
 TEST_CASE("TOSCA: the symmetric map against ground-truth mirror pairs", "[symmetrize][tosca][slow]") {
-  // Measured (docs/benchmarks.md): david0 96.5%, cat0 96.0% within 0.05; the other shapes
-  // fall short of the 90% (michael0 65%, centaur0 72%, dog0 60%, victoria0 40%).
-  // This asserts the shapes that reach it, and a near-involution on the pose-0 animals.
+  // Measured (docs/benchmarks.md): david0 96.5%, cat0 96.0%, horse0 92.0% within 0.05; the
+  // other shapes fall short of the 90% (michael0 65%, centaur0 72%, wolf0 69%, dog0
+  // 60%, victoria0 40%). This asserts the shapes that reach it, and a near-involution.
   for (const auto& [shape, within] : std::vector<std::pair<std::string, double>>{
-           {"david0", 0.9}, {"cat0", 0.9}, {"dog0", 0.5}, {"centaur0", 0.5}}) {
+           {"david0", 0.9}, {"cat0", 0.9}, {"horse0", 0.9}, {"dog0", 0.5}, {"centaur0", 0.5}, {"wolf0", 0.5}}) {
     double violation = 0;
     const SymmetryMapScore s = tosca_score(shape, &violation);
     WARN(shape << ": " << 100 * s.fraction_within << "% within 0.05, mean " << s.mean_error << ", involution violation "
