@@ -12,6 +12,7 @@ source "$(dirname "$0")/cli_common.sh"
 expect 2 "no arguments" -- "$tool"
 expect 2 "missing -o" -- "$tool" "$data/meshes/cgal/cactus.off"
 expect 2 "unknown flag" -- "$tool" "$data/meshes/cgal/cactus.off" -o "$work/s.obj" --no-such-flag
+expect 2 "-o given a .json name" -- "$tool" "$data/meshes/cgal/cactus.off" -o "$work/s.json"
 expect 2 "bad number" -- "$tool" "$data/meshes/cgal/cactus.off" -o "$work/s.obj" --prune-length abc
 expect 0 "--help" -- "$tool" --help
 expect 0 "--version" -- "$tool" --version

@@ -1,4 +1,5 @@
 // skelsym-skeleton: curve skeleton of a triangle mesh, written as OBJ polylines plus JSON.
+#include <cctype>
 #include <cstdio>
 #include <string>
 
@@ -23,7 +24,16 @@ int main(int argc, char** argv) {
   std::string input, out_obj, out_json;
   bool quiet = false;
   app.add_option("input", input, "input mesh")->required();
-  app.add_option("-o,--output", out_obj, "skeleton polylines (.obj)")->required();
+  // -o writes OBJ polylines whatever the name says; a .json name is almost surely meant for
+  // --json, and writing OBJ text into it would only fail later, in the next tool.
+  const CLI::Validator not_json(
+      [](std::string& path) -> std::string {
+        std::string ext = path.size() >= 5 ? path.substr(path.size() - 5) : "";
+        for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+        return ext == ".json" ? "-o writes OBJ polylines; give the skeleton document with --json" : "";
+      },
+      "", "not .json");
+  app.add_option("-o,--output", out_obj, "skeleton polylines (.obj)")->required()->check(not_json);
   app.add_option("--json", out_json, "skeleton document (.json): nodes, samples, SDF, key graph");
   app.add_flag("-q,--quiet", quiet, "print errors only");
 
