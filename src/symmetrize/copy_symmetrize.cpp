@@ -128,6 +128,45 @@ Work from_cgal(Mesh& m, const PositionIndex& index) {
   return w;
 }
 
+// Puts vertices and faces in an order that depends only on the geometry: CGAL's corefinement
+// numbers the vertices it creates in an order that varies between runs (measured: two runs on
+// homer gave the same surface with vertices in different places), so the output would not be
+// byte-identical. Kept input vertices come first in input order, then the others by exact
+// position; each face starts at its smallest vertex id (orientation kept) and faces are sorted.
+void canonical_order(Work& w) {
+  const int nv = static_cast<int>(w.V.rows());
+  std::vector<int> order(static_cast<std::size_t>(nv));
+  std::iota(order.begin(), order.end(), 0);
+  auto row = [&](int v) { return Vec3(w.V.row(v).transpose()); };
+  std::sort(order.begin(), order.end(), [&](int a, int b) {
+    const bool ka = w.origin[a] >= 0, kb = w.origin[b] >= 0;
+    if (ka != kb) return ka;
+    if (ka && w.origin[a] != w.origin[b]) return w.origin[a] < w.origin[b];
+    if (position_less(row(a), row(b))) return true;
+    if (position_less(row(b), row(a))) return false;
+    return w.copy_of[a] < w.copy_of[b];
+  });
+  std::vector<int> new_id(static_cast<std::size_t>(nv));
+  Work out;
+  out.V.resize(nv, 3);
+  out.origin.resize(static_cast<std::size_t>(nv));
+  out.copy_of.resize(static_cast<std::size_t>(nv));
+  for (int k = 0; k < nv; ++k) {
+    const int v = order[static_cast<std::size_t>(k)];
+    new_id[static_cast<std::size_t>(v)] = k;
+    out.V.row(k) = w.V.row(v);
+    out.origin[static_cast<std::size_t>(k)] = w.origin[static_cast<std::size_t>(v)];
+    out.copy_of[static_cast<std::size_t>(k)] = w.copy_of[static_cast<std::size_t>(v)];
+  }
+  for (const Tri& t : w.F) {
+    Tri u{new_id[static_cast<std::size_t>(t[0])], new_id[static_cast<std::size_t>(t[1])], new_id[static_cast<std::size_t>(t[2])]};
+    while (u[0] > u[1] || u[0] > u[2]) u = {u[1], u[2], u[0]};  // rotation keeps orientation
+    out.F.push_back(u);
+  }
+  std::sort(out.F.begin(), out.F.end());
+  w = std::move(out);
+}
+
 double face_area(const MatX3d& V, const Tri& t) {
   const Vec3 a = V.row(t[0]).transpose(), b = V.row(t[1]).transpose(), c = V.row(t[2]).transpose();
   return 0.5 * (b - a).cross(c - a).norm();
@@ -803,6 +842,7 @@ CopyResult copy_symmetrize(const SurfaceMesh& mesh, const SkeletonGraph& skeleto
   r.seconds.surgery = clock.seconds();
 
   // Output and maps.
+  canonical_order(w);
   const int nv = static_cast<int>(w.V.rows());
   r.mesh.V = w.V;
   r.mesh.F.resize(static_cast<long>(w.F.size()), 3);

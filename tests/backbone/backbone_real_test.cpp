@@ -7,6 +7,7 @@
 #include <limits>
 #include <map>
 #include <set>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -208,5 +209,31 @@ TEST_CASE("animals in a symmetric rest pose: every pair mirrors across the model
       INFO("pair at " << a.transpose() << " / " << b.transpose() << " (K_p " << p.affinity << ")");
       CHECK((plane.reflect(a) - b).norm() / diagonal < 0.05);
     }
+  }
+}
+
+TEST_CASE("survey: pairs against the fitted mirror plane on every animal and human mesh (report)", "[.backbone-survey]") {
+  // Prints, per model, the fitted plane's error and each pair's distance from the plane's
+  // mirror (% of the diagonal). The plane is a valid label only where the rest pose is
+  // symmetric (plane error below ~1.5%); docs/backbone.md lists the measured failures.
+  for (const std::string file :
+       {"meshes/cgal/armadillo.off", "meshes/cgal/bear.off", "meshes/cgal/bull.off", "meshes/cgal/camel.off",
+        "meshes/cgal/cow.off", "meshes/cgal/dino.off", "meshes/cgal/diplodocus.off", "meshes/cgal/elephant.off",
+        "meshes/cgal/elk.off", "meshes/cgal/homer.off", "meshes/cgal/man.off", "meshes/cgal/triceratops.off",
+        "meshes/common3d/horse.ply", "meshes/common3d/spot.obj", "meshes/hsis_rigged/wolf_clean.obj",
+        "meshes/hsis_rigged/cow_clean.obj", "meshes/hsis_rigged/cheburashka.obj", "meshes/libigl/elephant.obj",
+        "meshes/libigl/camel_b.obj", "meshes/libigl/horse_quad.obj", "meshes/libigl/armadillo.obj"}) {
+    const SurfaceMesh mesh = read_mesh(shared_data(file));
+    const MirrorPlane plane = fit_mirror_plane(mesh);
+    SkeletonExtractionOptions so;
+    so.repair.keep_largest_component = true;
+    const BackboneResult r = detect_backbone(extract_skeleton(mesh, so).skeleton, BackboneOptions::recommended());
+    std::ostringstream line;
+    line << file << ": plane error " << 100 * plane.error << "%, " << r.pairs.size() << " pairs at";
+    for (const auto& p : r.pairs)
+      line << ' ' << 100 * (plane.reflect(r.skeleton.positions.row(p.a_node).transpose()) -
+                            r.skeleton.positions.row(p.b_node).transpose()).norm() / bounding_box_diagonal(mesh.V)
+           << '%';
+    WARN(line.str() << (r.confident ? "" : " (weak)"));
   }
 }
