@@ -518,6 +518,17 @@ SymmetrizeResult symmetrize(const SurfaceMesh& mesh, const SkeletonGraph& skelet
     if (!has_mirror[i] || !has_mirror[j]) continue;
     if ((VS.row(i) - VR.row(j)).norm() > max_offset) continue;  // an implausible correspondence
     targets.row(i) = 0.5 * (VS.row(i) + VR.row(j));
+    const int bone = w.heaviest[i];
+    if (opt.radial_average && bone >= 0) {
+      const Bone& b = r.bones.bones[static_cast<std::size_t>(bone)];
+      const Vec3 t = targets.row(i).transpose();
+      const double ri = closest_on_bone(S1, b, VS.row(i).transpose()).distance;
+      const double rj = closest_on_bone(S1, b, VR.row(j).transpose()).distance;
+      const BonePoint at = closest_on_bone(S1, b, t);
+      // Only off the bone's end caps' axis and where the mean stayed on the same side.
+      if (at.distance > 1e-9 * (ri + rj) && ri > 0 && rj > 0)
+        targets.row(i) = (at.point + (t - at.point) * (0.5 * (ri + rj) / at.distance)).transpose();
+    }
     weight[i] = w.rigidity[i] * w.rigidity[i];
     ++r.constrained_vertices;
   }

@@ -71,6 +71,8 @@ int main(int argc, char** argv) {
   sg->add_flag("!--no-thickness", opt.equalize_thickness, "do not average the thickness of partner bones");
   sg->add_flag("!--no-move-joins", opt.edits.move_joins, "keep the joining nodes where they are");
   sg->add_flag("--skeleton-only", opt.skeleton_only, "skinning only, no Laplacian averaging");
+  sg->add_flag("!--plain-average", opt.radial_average,
+               "average the two sides' positions plainly (the paper), not radially about the bone");
   auto* cg = app.add_option_group("Copy mode", "--mode copy (docs/symmetrize.md)");
   cg->add_option("--from", from,
                  "side copied: left (+x for a model mirrored about x = 0), right, or auto (per limb pair "

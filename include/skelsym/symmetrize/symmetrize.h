@@ -49,6 +49,12 @@ struct SymmetrizeOptions {
   /// reflection is not used as a constraint (our stand-in for the paper's spectral
   /// geodesic-consistency pruning; docs/symmetrize.md).
   double max_offset = 0.05;
+  /// Average a vertex and its partner's image about the vertex's heaviest bone: the target's
+  /// distance from the bone is the mean of the two distances (its direction the Cartesian
+  /// mean's). The plain mean (false, the paper) pulls a tube inwards wherever the two sides'
+  /// correspondence is turned about the limb axis (independently posed limbs twist their
+  /// frames), thinning limbs that were already equal (docs/symmetrize.md).
+  bool radial_average = true;
   LaplacianOptions laplacian;  ///< w_L = 0.6
   /// Rounds of local smoothing where faces came out flipped (0 = leave them).
   int untangle_rounds = 10;
