@@ -184,7 +184,7 @@ CompactLap::CompactLap(const CompactProblem& cp) : cp_(cp) {
   pred_.resize(n);
   opt_of_row_.resize(n);
   state_.resize(n);
-  todo_.reserve(n);
+  unscanned_.reserve(n);
   ready_.reserve(n);
 }
 
@@ -233,31 +233,31 @@ void CompactLap::solve(const std::vector<double>& score, std::vector<int>& ids) 
       opt_of_row_[f] = opts[0];
       continue;
     }
-    todo_.clear();
+    unscanned_.clear();
     ready_.clear();
     for (const int a : opts) {
       const int j = cp_.col[a];
       d_[j] = -score[a] - v_[j];
       pred_[j] = f;
       state_[j] = 1;
-      todo_.push_back(j);
+      unscanned_.push_back(j);
     }
     int end = -1;
     double mu = 0.0;
-    while (!todo_.empty()) {
+    while (!unscanned_.empty()) {
       // Closest reached column (ties: the first reached).
       std::size_t best = 0;
-      double dmin = d_[todo_[0]];
-      for (std::size_t t = 1; t < todo_.size(); ++t)
-        if (d_[todo_[t]] < dmin) dmin = d_[todo_[t]], best = t;
-      const int j = todo_[best];
+      double dmin = d_[unscanned_[0]];
+      for (std::size_t t = 1; t < unscanned_.size(); ++t)
+        if (d_[unscanned_[t]] < dmin) dmin = d_[unscanned_[t]], best = t;
+      const int j = unscanned_[best];
       mu = dmin;
       if (row_of_col_[j] < 0) {
         end = j;
         break;
       }
-      todo_[best] = todo_.back();
-      todo_.pop_back();
+      unscanned_[best] = unscanned_.back();
+      unscanned_.pop_back();
       state_[j] = 2;
       ready_.push_back(j);
       const int i = row_of_col_[j];
@@ -267,14 +267,14 @@ void CompactLap::solve(const std::vector<double>& score, std::vector<int>& ids) 
         if (state_[k] == 2) continue;
         const double dk = -score[a] - v_[k] - h;
         if (state_[k] == 0 || dk < d_[k]) {
-          if (state_[k] == 0) todo_.push_back(k);
+          if (state_[k] == 0) unscanned_.push_back(k);
           state_[k] = 1;
           d_[k] = dk;
           pred_[k] = i;
         }
       }
     }
-    for (const int j : todo_) state_[j] = 0;
+    for (const int j : unscanned_) state_[j] = 0;
     for (const int j : ready_) {
       state_[j] = 0;
       if (end >= 0) v_[j] += d_[j] - mu;

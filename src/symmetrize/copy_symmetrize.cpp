@@ -25,6 +25,7 @@
 #include "../detail/cgal_hidden_end.h"
 
 #include "skelsym/core/exceptions.h"
+#include "detail/check_inputs.h"
 #include "skelsym/core/stopwatch.h"
 #include "skelsym/skeleton/key_graph.h"
 #include "skelsym/skeleton/skeleton_paths.h"
@@ -516,17 +517,7 @@ CopySource parse_copy_source(const std::string& name) {
 CopyResult copy_symmetrize(const SurfaceMesh& mesh, const SkeletonGraph& skeleton_in, const std::vector<int>& backbone,
                            const std::vector<EndNodePair>& pairs, const CopyOptions& opt) {
   Stopwatch total, clock;
-  if (mesh.num_vertices() == 0 || mesh.num_faces() == 0) throw InvalidInput("copy_symmetrize: the mesh is empty");
-  if (!mesh.V.allFinite()) throw InvalidInput("copy_symmetrize: the mesh has non-finite coordinates");
-  if ((mesh.F.array() < 0).any() || (mesh.F.array() >= mesh.num_vertices()).any())
-    throw InvalidInput("copy_symmetrize: a face index is out of range");
-  check_skeleton_graph(skeleton_in);
-  if (skeleton_in.has_samples())
-    for (const auto& s : skeleton_in.samples)
-      for (const int v : s)
-        if (v >= mesh.num_vertices())
-          throw InvalidInput("copy_symmetrize: the skeleton maps to vertex " + std::to_string(v) + ", but the mesh has " +
-                             std::to_string(mesh.num_vertices()) + " (skeleton of another mesh?)");
+  detail::check_symmetrize_inputs(mesh, skeleton_in, "copy_symmetrize");
   if (!(opt.body_radius_factor > 1.0) || !(opt.cap_depth_radii > 0) || !(opt.min_lateral_fraction >= 0) ||
       !(opt.free_tip_radii >= 0) || !(opt.auto_area_tolerance >= 0))
     throw InvalidInput("copy_symmetrize: body_radius_factor must be > 1, cap_depth_radii > 0, the other "

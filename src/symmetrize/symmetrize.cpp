@@ -8,6 +8,7 @@
 #include <Eigen/Geometry>
 
 #include "skelsym/core/exceptions.h"
+#include "detail/check_inputs.h"
 #include "skelsym/core/stopwatch.h"
 #include "skelsym/mesh/shape_diameter.h"
 #include "skelsym/skeleton/key_graph.h"
@@ -19,20 +20,6 @@ namespace skelsym {
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-
-void check_inputs(const SurfaceMesh& mesh, const SkeletonGraph& skeleton) {
-  if (mesh.num_vertices() == 0 || mesh.num_faces() == 0) throw InvalidInput("symmetrize: the mesh is empty");
-  if (!mesh.V.allFinite()) throw InvalidInput("symmetrize: the mesh has non-finite coordinates");
-  if ((mesh.F.array() < 0).any() || (mesh.F.array() >= mesh.num_vertices()).any())
-    throw InvalidInput("symmetrize: a face index is out of range");
-  check_skeleton_graph(skeleton);
-  if (skeleton.has_samples())
-    for (const auto& s : skeleton.samples)
-      for (const int v : s)
-        if (v >= mesh.num_vertices())
-          throw InvalidInput("symmetrize: the skeleton maps to vertex " + std::to_string(v) + ", but the mesh has " +
-                             std::to_string(mesh.num_vertices()) + " (skeleton of another mesh?)");
-}
 
 // The skeleton with `radius` (mean distance of a node's samples to it) when it had none.
 SkeletonGraph with_radius(const SkeletonGraph& g, const MatX3d& V) {
@@ -394,7 +381,7 @@ MatX3d vertex_normals(const MatX3d& V, const MatX3i& F) {
 SymmetrizeResult symmetrize(const SurfaceMesh& mesh, const SkeletonGraph& skeleton, const std::vector<int>& backbone,
                             const std::vector<EndNodePair>& pairs, const SymmetrizeOptions& opt) {
   Stopwatch total, clock;
-  check_inputs(mesh, skeleton);
+  detail::check_symmetrize_inputs(mesh, skeleton, "symmetrize");
   if (opt.neighbours < 1 || opt.thickness_bins < 1 || opt.bone_tolerance < 0)
     throw InvalidInput("symmetrize: neighbours and thickness_bins must be >= 1, bone_tolerance >= 0");
   SymmetrizeResult r;
@@ -576,6 +563,20 @@ SymmetrizeResult symmetrize(const SurfaceMesh& mesh, const SkeletonGraph& skelet
   r.seconds.total = total.seconds();
   report_progress(opt.progress, "deformation", 1);
   return r;
+}
+
+void detail::check_symmetrize_inputs(const SurfaceMesh& mesh, const SkeletonGraph& skeleton, const std::string& who) {
+  if (mesh.num_vertices() == 0 || mesh.num_faces() == 0) throw InvalidInput(who + ": the mesh is empty");
+  if (!mesh.V.allFinite()) throw InvalidInput(who + ": the mesh has non-finite coordinates");
+  if ((mesh.F.array() < 0).any() || (mesh.F.array() >= mesh.num_vertices()).any())
+    throw InvalidInput(who + ": a face index is out of range");
+  check_skeleton_graph(skeleton);
+  if (skeleton.has_samples())
+    for (const auto& s : skeleton.samples)
+      for (const int v : s)
+        if (v >= mesh.num_vertices())
+          throw InvalidInput(who + ": the skeleton maps to vertex " + std::to_string(v) + ", but the mesh has " +
+                             std::to_string(mesh.num_vertices()) + " (skeleton of another mesh?)");
 }
 
 }  // namespace skelsym

@@ -9,20 +9,12 @@
 #include "skelsym/backbone/backbone.h"
 #include "skelsym/skeleton/extract_skeleton.h"
 #include "support/figure_generator.h"
+#include "support/figure_pairs.h"
 
 using namespace skelsym;
 using namespace skelsym::test;
 
 namespace {
-
-// The figure limb whose tip is nearest to `p` (-1 for a bare spine end or nothing near).
-int limb_at(const Figure& f, const Vec3& p) {
-  int best = -1;
-  double d = 0.15 * f.size;
-  for (const Limb& l : f.limbs)
-    if ((l.tip - p).norm() < d) d = (l.tip - p).norm(), best = l.id;
-  return best;
-}
 
 struct Outcome {
   bool solved = false;
@@ -33,13 +25,7 @@ Outcome run(const FigureOptions& fo, const BackboneOptions& bo) {
   const Figure f = make_figure(fo);
   const SkeletonExtractionResult sk = extract_skeleton(f.mesh);
   const BackboneResult r = detect_backbone(sk.skeleton, bo);
-  std::set<std::pair<int, int>> found, expected;
-  for (const auto& p : f.pairs) expected.insert({std::min(p[0], p[1]), std::max(p[0], p[1])});
-  for (const auto& p : r.pairs) {
-    const int a = limb_at(f, r.skeleton.positions.row(p.a_node).transpose());
-    const int b = limb_at(f, r.skeleton.positions.row(p.b_node).transpose());
-    found.insert({std::min(a, b), std::max(a, b)});
-  }
+  const std::set<std::pair<int, int>> found = found_pairs(f, r), expected = expected_pairs(f);
   Outcome o;
   o.solved = found == expected;
   if (!o.solved) {

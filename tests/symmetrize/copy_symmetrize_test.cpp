@@ -16,6 +16,7 @@
 #include "skelsym/symmetrize/copy_symmetrize.h"
 #include "support/data_paths.h"
 #include "support/figure_generator.h"
+#include "support/figure_pairs.h"
 #include "support/symmetry_eval.h"
 
 using namespace skelsym;
@@ -39,24 +40,6 @@ CopyRun run_copy(const SurfaceMesh& mesh, const CopyOptions& co = {}) {
 // The generated figures' mirror plane is x = 0 (figure_generator.h).
 Vec3 mirror_x(const Vec3& p) { return {-p.x(), p.y(), p.z()}; }
 
-// Whether the backbone paired exactly the figure's present left/right limbs.
-bool solved(const Figure& f, const BackboneResult& b) {
-  auto limb_at = [&](const Vec3& q) {
-    int best = -1;
-    double d = 0.15 * f.size;
-    for (const Limb& l : f.limbs)
-      if ((l.tip - q).norm() < d) d = (l.tip - q).norm(), best = l.id;
-    return best;
-  };
-  std::set<std::pair<int, int>> found, expected;
-  for (const auto& p : f.pairs) expected.insert({std::min(p[0], p[1]), std::max(p[0], p[1])});
-  for (const auto& p : b.pairs) {
-    const int x = limb_at(b.skeleton.positions.row(p.a_node).transpose());
-    const int y = limb_at(b.skeleton.positions.row(p.b_node).transpose());
-    found.insert({std::min(x, y), std::max(x, y)});
-  }
-  return found == expected;
-}
 
 // Closed, manifold, oriented, one piece, no self-intersection.
 void check_valid(const SurfaceMesh& m) {

@@ -9,6 +9,7 @@
 #include "skelsym/skeleton/extract_skeleton.h"
 #include "skelsym/symmetrize/symmetrize.h"
 #include "support/figure_generator.h"
+#include "support/figure_pairs.h"
 #include "support/symmetry_eval.h"
 
 using namespace skelsym;
@@ -34,12 +35,7 @@ TEST_CASE("explore symmetrize variants on generated figures", "[.explore]") {
         for (const auto& x : m) if (x.limb_id == id) return x;
         return LimbMeasure{};
       };
-      auto limb_at = [&](const Vec3& q) { int best = -1; double d = 0.15 * f.size; for (const Limb& l : f.limbs) if ((l.tip - q).norm() < d) d = (l.tip - q).norm(), best = l.id; return best; };
-      std::set<std::pair<int, int>> found;
-      for (const auto& pr : b.pairs) {
-        const int x = limb_at(b.skeleton.positions.row(pr.a_node).transpose()), y = limb_at(b.skeleton.positions.row(pr.b_node).transpose());
-        found.insert({std::min(x, y), std::max(x, y)});
-      }
+      const std::set<std::pair<int, int>> found = found_pairs(f, b);
       for (std::size_t v = 0; v < variants.size(); ++v) {
         const SymmetrizeResult r = symmetrize(f.mesh, b.skeleton, b.path, b.pairs, variants[v]);
         const auto m1 = measure_limbs(ls, r.mesh);

@@ -12,6 +12,7 @@
 #include "skelsym/symmetrize/symmetrize.h"
 #include "support/data_paths.h"
 #include "support/figure_generator.h"
+#include "support/figure_pairs.h"
 #include "support/symmetry_eval.h"
 
 using namespace skelsym;
@@ -41,25 +42,6 @@ const LimbMeasure& limb(const std::vector<LimbMeasure>& m, int id) {
   return m.front();
 }
 
-// Whether the backbone paired exactly the figure's left/right limbs (else the figure tests
-// backbone detection, not symmetrization: issue #3's rate).
-bool solved(const Figure& f, const BackboneResult& b) {
-  auto limb_at = [&](const Vec3& q) {
-    int best = -1;
-    double d = 0.15 * f.size;
-    for (const Limb& l : f.limbs)
-      if ((l.tip - q).norm() < d) d = (l.tip - q).norm(), best = l.id;
-    return best;
-  };
-  std::set<std::pair<int, int>> found, expected;
-  for (const auto& p : f.pairs) expected.insert({std::min(p[0], p[1]), std::max(p[0], p[1])});
-  for (const auto& p : b.pairs) {
-    const int x = limb_at(b.skeleton.positions.row(p.a_node).transpose());
-    const int y = limb_at(b.skeleton.positions.row(p.b_node).transpose());
-    found.insert({std::min(x, y), std::max(x, y)});
-  }
-  return found == expected;
-}
 
 }  // namespace
 

@@ -132,6 +132,23 @@ int main(int argc, char** argv) {
       backbone = b.backbone_nodes, pairs = b.pairs, confident = b.confident;
     }
     const double backbone_seconds = clock.seconds();
+    // What both modes report and print beside their own results.
+    auto report_info = [&](double write_seconds) {
+      SymmetrizeReportInfo info;
+      info.input_path = input, info.output_path = output;
+      info.skeleton_path = skeleton_path, info.backbone_path = backbone_path;
+      info.generator = std::string("skelsym-symmetrize ") + version();
+      info.seed = bopt.genetic.seed;
+      info.mode = mode;
+      info.seconds = {{"read", read_seconds}, {"skeleton", skeleton_seconds}, {"backbone", backbone_seconds},
+                      {"write", write_seconds}};
+      return info;
+    };
+    auto print_warnings = [&](const std::vector<std::string>& warnings, const MeshWriteReport& wr) {
+      if (!confident) std::fprintf(stderr, "skelsym-symmetrize: warning: the backbone detection was weak\n");
+      for (const auto& w : warnings) std::fprintf(stderr, "skelsym-symmetrize: warning: %s\n", w.c_str());
+      for (const auto& w : wr.warnings) std::fprintf(stderr, "skelsym-symmetrize: warning: %s\n", w.c_str());
+    };
     if (copy) {
       copt.progress = progress;
       const CopyResult cr = copy_symmetrize(mesh, skeleton, backbone, pairs, copt);
@@ -140,20 +157,10 @@ int main(int argc, char** argv) {
       write_mesh(output, cr.mesh, {}, &wr);
       const double write_seconds = clock.seconds();
       if (!report_path.empty()) {
-        SymmetrizeReportInfo info;
-        info.input_path = input, info.output_path = output;
-        info.skeleton_path = skeleton_path, info.backbone_path = backbone_path;
-        info.generator = std::string("skelsym-symmetrize ") + version();
-        info.seed = bopt.genetic.seed;
-        info.mode = mode;
-        info.seconds = {{"read", read_seconds}, {"skeleton", skeleton_seconds}, {"backbone", backbone_seconds},
-                        {"write", write_seconds}};
-        write_copy_report(report_path, cr, mesh.num_vertices(), skeleton, copt, info);
+        write_copy_report(report_path, cr, mesh.num_vertices(), skeleton, copt, report_info(write_seconds));
       }
       if (!quiet) {
-        if (!confident) std::fprintf(stderr, "skelsym-symmetrize: warning: the backbone detection was weak\n");
-        for (const auto& w : cr.warnings) std::fprintf(stderr, "skelsym-symmetrize: warning: %s\n", w.c_str());
-        for (const auto& w : wr.warnings) std::fprintf(stderr, "skelsym-symmetrize: warning: %s\n", w.c_str());
+        print_warnings(cr.warnings, wr);
         int synthesized = 0;
         for (const auto& b : cr.copied) synthesized += b.synthesized ? 1 : 0;
         std::printf("%s: copy mode, %zu limbs copied (%d synthesized), %d -> %d vertices | seconds: skeleton "
@@ -175,20 +182,10 @@ int main(int argc, char** argv) {
     }
     const double write_seconds = clock.seconds();
     if (!report_path.empty()) {
-      SymmetrizeReportInfo info;
-      info.input_path = input, info.output_path = output;
-      info.skeleton_path = skeleton_path, info.backbone_path = backbone_path;
-      info.generator = std::string("skelsym-symmetrize ") + version();
-      info.seed = bopt.genetic.seed;
-      info.mode = mode;
-      info.seconds = {{"read", read_seconds}, {"skeleton", skeleton_seconds}, {"backbone", backbone_seconds},
-                      {"write", write_seconds}};
-      write_symmetrize_report(report_path, r, skeleton, opt, info);
+      write_symmetrize_report(report_path, r, skeleton, opt, report_info(write_seconds));
     }
     if (!quiet) {
-      if (!confident) std::fprintf(stderr, "skelsym-symmetrize: warning: the backbone detection was weak\n");
-      for (const auto& w : r.warnings) std::fprintf(stderr, "skelsym-symmetrize: warning: %s\n", w.c_str());
-      for (const auto& w : wr.warnings) std::fprintf(stderr, "skelsym-symmetrize: warning: %s\n", w.c_str());
+      print_warnings(r.warnings, wr);
       std::printf("%s: %zu pairs, %zu chains, %d vertices | map involution violation %.1f%% | seconds: skeleton "
                   "%.2f, backbone %.2f, symmetrize %.2f\n",
                   output.c_str(), r.pairs.size(), r.correspondence.chains.size(), r.mesh.num_vertices(),

@@ -61,7 +61,7 @@ class CompactLap {
  private:
   const CompactProblem& cp_;
   std::vector<double> v_, d_;          // #n column potentials, Dijkstra distances
-  std::vector<int> row_of_col_, pred_, todo_, ready_;  // #n
+  std::vector<int> row_of_col_, pred_, unscanned_, ready_;  // #n
   std::vector<int> opt_of_row_;        // #n compact id assigned to row i, or -1
   std::vector<char> state_;            // #n 0 unreached, 1 reached, 2 final
   bool warm_ = false;                  // v_, row_of_col_, opt_of_row_ hold the previous solve
