@@ -50,4 +50,52 @@ inline SurfaceMesh subdivide(const SurfaceMesh& m) {
   return out;
 }
 
+// Longest-edge midpoint refinement up to `target_vertices`: same surface, more and smaller
+// triangles (to reach a given size, e.g. 100k vertices, where 1-to-4 subdivision overshoots).
+// Each pass splits, longest first, edges whose two faces no other split of the pass touches.
+inline SurfaceMesh refine_to(const SurfaceMesh& m, int target_vertices) {
+  auto edge_key = [](int a, int b) { return std::pair<int, int>(std::min(a, b), std::max(a, b)); };
+  std::vector<Vec3> V;
+  for (int i = 0; i < m.num_vertices(); ++i) V.push_back(m.V.row(i).transpose());
+  std::vector<std::array<int, 3>> F;
+  for (int f = 0; f < m.num_faces(); ++f) F.push_back({m.F(f, 0), m.F(f, 1), m.F(f, 2)});
+  while (static_cast<int>(V.size()) < target_vertices) {
+    std::map<std::pair<int, int>, std::vector<int>> faces_of_edge;
+    for (int f = 0; f < static_cast<int>(F.size()); ++f)
+      for (int k = 0; k < 3; ++k)
+        faces_of_edge[edge_key(F[f][k], F[f][(k + 1) % 3])].push_back(f);
+    std::vector<std::pair<double, std::pair<int, int>>> edges;
+    for (const auto& [e, fs] : faces_of_edge)
+      if (fs.size() == 2) edges.push_back({-(V[e.first] - V[e.second]).squaredNorm(), e});
+    std::sort(edges.begin(), edges.end());
+    std::vector<char> touched(F.size(), 0);
+    int split = 0;
+    for (const auto& [negative_length, e] : edges) {
+      if (static_cast<int>(V.size()) >= target_vertices) break;
+      const auto& fs = faces_of_edge[e];
+      if (touched[fs[0]] || touched[fs[1]]) continue;
+      V.push_back(0.5 * (V[e.first] + V[e.second]));
+      const int mid = static_cast<int>(V.size()) - 1;
+      for (const int f : fs) {
+        touched[f] = 1;
+        auto tri = F[f];
+        int k = 0;  // position of the edge (tri[k], tri[k+1]) in the face, either direction
+        while (edge_key(tri[k], tri[(k + 1) % 3]) != e) ++k;
+        F[f] = {tri[k], mid, tri[(k + 2) % 3]};
+        F.push_back({mid, tri[(k + 1) % 3], tri[(k + 2) % 3]});
+        touched.push_back(1);
+      }
+      ++split;
+    }
+    if (split == 0) break;
+  }
+  SurfaceMesh out;
+  out.V.resize(static_cast<Eigen::Index>(V.size()), 3);
+  for (std::size_t i = 0; i < V.size(); ++i) out.V.row(static_cast<Eigen::Index>(i)) = V[i].transpose();
+  out.F.resize(static_cast<Eigen::Index>(F.size()), 3);
+  for (std::size_t f = 0; f < F.size(); ++f)
+    for (int k = 0; k < 3; ++k) out.F(static_cast<Eigen::Index>(f), k) = F[f][static_cast<std::size_t>(k)];
+  return out;
+}
+
 }  // namespace skelsym::bench

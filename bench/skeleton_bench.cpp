@@ -1,8 +1,8 @@
 // Benchmark of the skeleton stage: I/O, repair, skeletonization and SDF, side by side with
 // calling CGAL's skeletonizer and SDF directly on the full mesh, in the same run.
 //
-//   skelsym-bench-skeleton [--runs N] [--baseline-runs N] [--no-baseline] [--subdivided]
-//                          [mesh ...]
+//   skelsym-bench-skeleton [--runs N] [--baseline-runs N] [--no-baseline] [--no-subdivided]
+//                          [--large-only] [mesh ...]
 //
 // Without mesh arguments it runs the shared meshes listed below. Prints a Markdown table
 // (medians over the runs) for docs/benchmarks.md, and per mesh whether the proxy skeleton has
@@ -135,7 +135,7 @@ struct Case {
 
 int main(int argc, char** argv) {
   int runs = 3, baseline_runs = 3;
-  bool baseline = true, subdivided = true;
+  bool baseline = true, subdivided = true, large_only = false;
   std::vector<std::string> paths;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -143,13 +143,14 @@ int main(int argc, char** argv) {
     else if (a == "--baseline-runs" && i + 1 < argc) baseline_runs = std::max(1, std::atoi(argv[++i]));
     else if (a == "--no-baseline") baseline = false;
     else if (a == "--no-subdivided") subdivided = false;
+    else if (a == "--large-only") large_only = true;
     else if (a == "--help") {
-      std::puts("usage: skelsym-bench-skeleton [--runs N] [--baseline-runs N] [--no-baseline] [--no-subdivided] [mesh ...]");
+      std::puts("usage: skelsym-bench-skeleton [--runs N] [--baseline-runs N] [--no-baseline] [--no-subdivided] [--large-only] [mesh ...]");
       return 0;
     } else paths.push_back(a);
   }
   const std::string shared = SKELSYM_SHARED_DATA_DIR;
-  if (paths.empty())
+  if (paths.empty() && !large_only)
     for (const char* p : {"meshes/cgal/homer.off", "meshes/tosca_5k/david0.off", "meshes/cgal/camel.off",
                           "meshes/cgal/man.off", "meshes/cgal/armadillo.off", "meshes/common3d/horse.ply",
                           "meshes/tosca_full/michael1.off"})
@@ -175,10 +176,17 @@ int main(int argc, char** argv) {
       c.mesh = bench::subdivide(read_mesh(shared + "/" + p));
       cases.push_back(std::move(c));
     }
+    // The same surfaces at exactly 100k vertices (longest-edge midpoint splits).
+    for (const char* p : {"meshes/cgal/man.off", "meshes/cgal/homer.off", "meshes/cgal/armadillo.off"}) {
+      Case c;
+      c.name = std::string(p).substr(std::string(p).find_last_of('/') + 1) + " refined to 100k";
+      c.mesh = bench::refine_to(read_mesh(shared + "/" + p), 100000);
+      cases.push_back(std::move(c));
+    }
   }
 
-  std::printf("| mesh | V | F | read | repair | decimate | skeleton | sdf | **ours total** | CGAL MCF | CGAL SDF (all faces) | **CGAL total** | speed-up | end nodes ours / CGAL | max end-node offset (%% diag) | proxy 20k: total | proxy speed-up | proxy end nodes | proxy offset (%% diag) |\n");
-  std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+  std::printf("| mesh | V | F | read | repair | decimate | skeleton | sdf | **ours total** | CGAL MCF | CGAL SDF (all faces) | **CGAL total** | speed-up | end nodes ours / CGAL runs | max end-node offset to each CGAL run (%% diag) | CGAL run-to-run offsets (%% diag) | proxy 20k: total | proxy speed-up | proxy end nodes | proxy offset (%% diag) |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   for (const Case& c : cases) {
     SkeletonExtractionOptions opt;
     std::vector<double> rep, dec, ske, sdf, tot;
@@ -192,7 +200,7 @@ int main(int argc, char** argv) {
       tot.push_back(r.seconds.total);
     }
     const int ours_ends = static_cast<int>(key_graph(r.skeleton).end_nodes.size());
-    std::string base_cols = "– | – | – | – | – | – | – | – | – | –";
+    std::string base_cols = "– | – | – | – | – | – | – | – | – | – | –";
     // The same stage on a 20k-face proxy (the option for very large meshes).
     SkeletonExtractionResult rp;
     double proxy_total = 0.0;
@@ -212,14 +220,26 @@ int main(int argc, char** argv) {
       RepairOptions ro;
       repair_for_skeleton(closed, ro, c.name);
       std::vector<double> bm, bs;
-      Baseline b;
+      std::vector<Baseline> runs_of_cgal;
       for (int k = 0; k < baseline_runs; ++k) {
-        b = run_cgal_directly(closed, opt.prune);
-        bm.push_back(b.mcf_seconds);
-        bs.push_back(b.sdf_seconds);
+        // CGAL's collapse order follows heap addresses, so its result depends on the heap's
+        // state: each run starts from a different one (a few thousand live blocks more), which
+        // is what separate calls in a user's program see.
+        std::vector<std::vector<char>> heap_state;
+        for (int j = 0; j < 1000 * k; ++j) heap_state.emplace_back(static_cast<std::size_t>(16 + j % 64));
+        runs_of_cgal.push_back(run_cgal_directly(closed, opt.prune));
+        bm.push_back(runs_of_cgal.back().mcf_seconds);
+        bs.push_back(runs_of_cgal.back().sdf_seconds);
       }
+      const Baseline& b = runs_of_cgal.front();
       const double total = median(bm) + median(bs);
-      const double off = end_node_mismatch(r.skeleton, b.skeleton);
+      // Offsets to every CGAL run, and between CGAL runs (its own run-to-run variation);
+      // negative = end-node counts differ.
+      std::vector<double> ours_to_cgal, cgal_to_cgal;
+      for (const Baseline& x : runs_of_cgal) ours_to_cgal.push_back(end_node_mismatch(r.skeleton, x.skeleton));
+      for (std::size_t i = 0; i < runs_of_cgal.size(); ++i)
+        for (std::size_t j = i + 1; j < runs_of_cgal.size(); ++j)
+          cgal_to_cgal.push_back(end_node_mismatch(runs_of_cgal[i].skeleton, runs_of_cgal[j].skeleton));
       const double diag = bounding_box_diagonal(c.mesh.V);
       auto offset_text = [&](double o) {
         char t[64];
@@ -227,6 +247,15 @@ int main(int argc, char** argv) {
         else std::snprintf(t, sizeof t, "%.2f", 100.0 * o / diag);
         return std::string(t);
       };
+      // "a / b / c": one entry per CGAL run (or pair of runs), in run order.
+      auto offsets_text = [&](const std::vector<double>& v) {
+        std::string t;
+        for (const double o : v) t += (t.empty() ? "" : " / ") + (o < 0 ? std::string("≠") : offset_text(o));
+        return t.empty() ? std::string("–") : t;
+      };
+      std::string cgal_ends_text;
+      for (const Baseline& x : runs_of_cgal)
+        cgal_ends_text += (cgal_ends_text.empty() ? "" : ",") + std::to_string(key_graph(x.skeleton).end_nodes.size());
       const int cgal_ends = static_cast<int>(key_graph(b.skeleton).end_nodes.size());
       std::string proxy_cols = "– | – | – | –";
       if (try_proxy) {
@@ -237,8 +266,9 @@ int main(int argc, char** argv) {
         proxy_cols = pb;
       }
       char buf[768];
-      std::snprintf(buf, sizeof buf, "%.2f | %.2f | **%.2f** | %.1f× | %d / %d | %s | %s", median(bm), median(bs),
-                    total, total / median(tot), ours_ends, cgal_ends, offset_text(off).c_str(), proxy_cols.c_str());
+      std::snprintf(buf, sizeof buf, "%.2f | %.2f | **%.2f** | %.1f× | %d / %s | %s | %s | %s", median(bm), median(bs),
+                    total, total / median(tot), ours_ends, cgal_ends_text.c_str(), offsets_text(ours_to_cgal).c_str(),
+                    offsets_text(cgal_to_cgal).c_str(), proxy_cols.c_str());
       base_cols = buf;
     }
     std::printf("| %s | %d | %d | %.3f | %.3f | %.3f | %.3f | %.3f | **%.2f** | %s |\n", c.name.c_str(),
