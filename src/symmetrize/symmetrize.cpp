@@ -9,6 +9,7 @@
 
 #include "skelsym/core/exceptions.h"
 #include "detail/check_inputs.h"
+#include "detail/untangle.h"
 #include "skelsym/core/stopwatch.h"
 #include "skelsym/mesh/shape_diameter.h"
 #include "skelsym/skeleton/key_graph.h"
@@ -18,6 +19,11 @@
 
 namespace skelsym {
 namespace {
+
+using detail::flipped_faces;
+using detail::untangle;
+using detail::vertex_adjacency;
+using detail::vertex_areas;
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
@@ -160,17 +166,6 @@ std::vector<double> region_sdf(const SurfaceMesh& mesh, const std::vector<std::v
   return out;
 }
 
-// One third of the area of the faces around each vertex.
-Eigen::VectorXd vertex_areas(const MatX3d& V, const MatX3i& F) {
-  Eigen::VectorXd a = Eigen::VectorXd::Zero(V.rows());
-  for (int f = 0; f < F.rows(); ++f) {
-    const Vec3 p = V.row(F(f, 0)).transpose(), q = V.row(F(f, 1)).transpose(), r = V.row(F(f, 2)).transpose();
-    const double area = 0.5 * (q - p).cross(r - p).norm();
-    for (int k = 0; k < 3; ++k) a[F(f, k)] += area / 3.0;
-  }
-  return a;
-}
-
 // The visible length of a limb, measured on the surface from its tip inwards: vertices are
 // binned by geodesic distance from the tip vertex; along the limb each bin is a ring whose
 // area grows with the limb's girth, and where the limb meets the body the ring area jumps. The
@@ -251,58 +246,6 @@ int tip_vertex(const MatX3d& V, const SkeletonGraph& g, const std::vector<int>& 
     if (near[vertex_node[v]] && (V.row(static_cast<long>(v)).transpose() - o).norm() > d)
       d = (V.row(static_cast<long>(v)).transpose() - o).norm(), best = static_cast<int>(v);
   return best;
-}
-
-std::vector<std::vector<int>> vertex_adjacency(int nv, const MatX3i& F) {
-  std::vector<std::vector<int>> adj(nv);
-  for (int f = 0; f < F.rows(); ++f)
-    for (int k = 0; k < 3; ++k) adj[F(f, k)].push_back(F(f, (k + 1) % 3)), adj[F(f, (k + 1) % 3)].push_back(F(f, k));
-  for (auto& a : adj) {
-    std::sort(a.begin(), a.end());
-    a.erase(std::unique(a.begin(), a.end()), a.end());
-  }
-  return adj;
-}
-
-// Faces whose normal turned by more than 90° from the input (slivers of the input excluded).
-std::vector<int> flipped_faces(const MatX3d& V0, const MatX3d& V, const MatX3i& F, double min_area) {
-  std::vector<int> out;
-  for (int f = 0; f < F.rows(); ++f) {
-    auto normal = [&](const MatX3d& X) {
-      const Vec3 a = X.row(F(f, 0)).transpose(), b = X.row(F(f, 1)).transpose(), c = X.row(F(f, 2)).transpose();
-      return Vec3((b - a).cross(c - a));
-    };
-    const Vec3 n0 = normal(V0);
-    if (0.5 * n0.norm() < min_area) continue;
-    if (n0.dot(normal(V)) <= 0) out.push_back(f);
-  }
-  return out;
-}
-
-// Local untangling: the vertices of flipped faces and their neighbours move to the average of
-// their neighbours, a few rounds, until no face is flipped. Folds appear where blended bone
-// transforms meet (armpits, crotch); the smoothing is confined to them.
-int untangle(const MatX3d& V0, MatX3d& V, const MatX3i& F, const std::vector<std::vector<int>>& vadj, int rounds) {
-  const double mean_area = vertex_areas(V0, F).sum() / std::max<long>(1, F.rows());
-  std::vector<int> flipped = flipped_faces(V0, V, F, 1e-3 * mean_area);
-  const int initial = static_cast<int>(flipped.size());
-  for (int r = 0; r < rounds && !flipped.empty(); ++r) {
-    std::vector<char> mark(V.rows(), 0);
-    for (const int f : flipped)
-      for (int k = 0; k < 3; ++k) {
-        mark[F(f, k)] = 1;
-        for (const int w : vadj[F(f, k)]) mark[w] = 1;
-      }
-    const MatX3d before = V;
-    for (int v = 0; v < V.rows(); ++v) {
-      if (!mark[v] || vadj[v].empty()) continue;
-      Vec3 avg = Vec3::Zero();
-      for (const int w : vadj[v]) avg += before.row(w).transpose();
-      V.row(v) = (avg / static_cast<double>(vadj[v].size())).transpose();
-    }
-    flipped = flipped_faces(V0, V, F, 1e-3 * mean_area);
-  }
-  return initial;
 }
 
 // The vertex correspondence M_S ↔ M_R as a map on the vertices: i ↦ k when k's mirror image

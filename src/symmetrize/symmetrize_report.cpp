@@ -65,7 +65,8 @@ void write_report_tail(const std::string& path, json& doc, json seconds, const S
 }  // namespace
 
 void write_symmetrize_report(const std::string& path, const SymmetrizeResult& r, const SkeletonGraph& skeleton,
-                             const SymmetrizeOptions& options, const SymmetrizeReportInfo& info) {
+                             const SymmetrizeOptions& options, const SymmetrizeReportInfo& info,
+                             const ExtrinsicResult* extrinsic) {
   const SkeletonCorrespondence& c = r.correspondence;
   json doc = report_head(info.mode, c, skeleton, info);
   json pairs = json::array();
@@ -106,6 +107,17 @@ void write_symmetrize_report(const std::string& path, const SymmetrizeResult& r,
   json seconds = {{"correspondence", r.seconds.correspondence}, {"skinning", r.seconds.skinning},
                   {"reflection", r.seconds.reflection},         {"deformation", r.seconds.deformation},
                   {"measures", r.seconds.measures},             {"symmetrize", r.seconds.total}};
+  if (extrinsic) {
+    const ExtrinsicResult& e = *extrinsic;
+    const Vec3& p = e.plane.point;  // input coordinates, like every point of the report
+    doc["extrinsic"] = {{"plane", {{"point", {p.x(), p.y(), p.z()}},
+                                   {"normal", {e.plane.normal.x(), e.plane.normal.y(), e.plane.normal.z()}}}},
+                        {"mirror_error_before", e.mirror_error_before},
+                        {"mirror_error_after", e.mirror_error_after},
+                        {"rounds", e.rounds},
+                        {"untangled_faces", e.untangled_faces}};
+    seconds["extrinsic"] = e.seconds;
+  }
   write_report_tail(path, doc, seconds, info, r.warnings, r.symmetric_map);
 }
 

@@ -99,6 +99,27 @@ expect 2 "--from bad value" -- "$tool" "$mesh" -o "$work/x.off" --mode copy --fr
 expect 1 "--from without copy mode" -- "$tool" "$mesh" -o "$work/x.off" --from left
 expect 1 "--skeleton-out in copy mode" -- "$tool" "$mesh" -o "$work/x.off" --mode copy --skeleton-out "$work/s2.json"
 [ -e "$work/x.off" ] && { echo "FAIL output written on a copy-mode error"; fails=$((fails+1)); }
+# Extrinsic straightening and the gradual sequence.
+expect 0 "--extrinsic --steps 3" -- "$tool" "$mesh" -o "$work/ext.off" --extrinsic --steps 3 --report "$work/e.json" -q
+python3 - "$mesh" "$work" <<'PY' && passes=$((passes+1)) || fails=$((fails+1))
+import json, os, sys
+mesh, work = sys.argv[1], sys.argv[2]
+def verts(path):
+    t = open(path).read().split()
+    return [tuple(map(float, t[4 + 3 * i: 7 + 3 * i])) for i in range(int(t[1]))]
+steps = [verts(os.path.join(work, "ext.step%d.off" % k)) for k in (1, 2, 3)]
+vin, vout = verts(mesh), verts(os.path.join(work, "ext.off"))
+assert all(len(s) == len(vin) for s in steps), "a step lost vertices"
+def dist(a, b): return sum(sum((x - y) ** 2 for x, y in zip(p, q)) ** 0.5 for p, q in zip(a, b))
+# The sequence goes from the input to the result: each step is farther from the input.
+d = [dist(vin, s) for s in steps] + [dist(vin, vout)]
+assert d[0] > 0 and all(d[k] < d[k + 1] for k in range(3)), "steps are not gradual: %s" % d
+e = json.load(open(os.path.join(work, "e.json")))["extrinsic"]
+assert e["mirror_error_after"] < e["mirror_error_before"], e
+assert abs(sum(x * x for x in e["plane"]["normal"]) - 1) < 1e-9
+PY
+expect 1 "--extrinsic in copy mode" -- "$tool" "$mesh" -o "$work/x.off" --mode copy --extrinsic
+expect 2 "--steps negative" -- "$tool" "$mesh" -o "$work/x.off" --steps -1
 expect 2 "bad mode" -- "$tool" "$mesh" -o "$work/x.off" --mode sideways
 expect 2 "no output" -- "$tool" "$mesh"
 echo "$passes passed, $fails failed"

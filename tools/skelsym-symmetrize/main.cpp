@@ -14,6 +14,7 @@
 #include "skelsym/io/skeleton_io.h"
 #include "skelsym/skeleton/extract_skeleton.h"
 #include "skelsym/symmetrize/copy_symmetrize.h"
+#include "skelsym/symmetrize/extrinsic.h"
 #include "skelsym/symmetrize/symmetrize.h"
 #include "skelsym/symmetrize/symmetrize_report.h"
 #include "tool_common.h"
@@ -49,7 +50,9 @@ int main(int argc, char** argv) {
       "skelsym-symmetrize"};
   tool::add_version_flag(app);
   std::string input, output, skeleton_path, backbone_path, report_path, skeleton_out, mode = "average", from = "auto";
-  bool quiet = false;
+  bool quiet = false, extrinsic = false;
+  int steps = 0;
+  skelsym::ExtrinsicOptions eopt;
   SymmetrizeOptions opt;
   CopyOptions copt;
   BackboneOptions bopt = BackboneOptions::recommended();
@@ -73,6 +76,12 @@ int main(int argc, char** argv) {
   sg->add_flag("--skeleton-only", opt.skeleton_only, "skinning only, no Laplacian averaging");
   sg->add_flag("!--plain-average", opt.radial_average,
                "average the two sides' positions plainly (the paper), not radially about the bone");
+  auto* xg = app.add_option_group("Extrinsic", "after averaging: straighten the pose into a plane symmetry (SIS Figs. 1, 9)");
+  xg->add_flag("--extrinsic", extrinsic, "also straighten the pose so that the reflection becomes a mirror plane");
+  xg->add_option("--extrinsic-rounds", eopt.rounds, "rounds of plane fit and straightening")->capture_default_str();
+  xg->add_option("--steps", steps,
+                 "also write N gradual in-between meshes OUT.stepK.EXT (K = 1..N), input to result")
+      ->check(CLI::Range(0, 1000));
   auto* cg = app.add_option_group("Copy mode", "--mode copy (docs/symmetrize.md)");
   cg->add_option("--from", from,
                  "side copied: left (+x for a model mirrored about x = 0), right, or auto (per limb pair "
@@ -92,6 +101,19 @@ int main(int argc, char** argv) {
     if (copy && !skeleton_out.empty())
       throw InvalidInput("--skeleton-out is for average mode (copy mode does not edit the skeleton)");
     copt.from = parse_copy_source(from);
+    if (copy && (extrinsic || steps > 0)) throw InvalidInput("--extrinsic and --steps are for average mode");
+    if (!(eopt.rounds >= 1)) throw InvalidInput("--extrinsic-rounds must be at least 1");
+    // OUT.stepK.EXT for K = 1..steps (zero-padded to a common width).
+    auto step_path = [&](int k) {
+      const auto dot = output.rfind('.');
+      const auto slash = output.find_last_of('/');
+      const bool has_ext = dot != std::string::npos && (slash == std::string::npos || dot > slash);
+      const std::string stem = has_ext ? output.substr(0, dot) : output, ext = has_ext ? output.substr(dot) : "";
+      std::string num = std::to_string(k);
+      while (num.size() < std::to_string(steps).size()) num = "0" + num;
+      return stem + ".step" + num + ext;
+    };
+    for (int k = 1; k <= steps; ++k) ensure_not_same_file(step_path(k), input);
     if (!backbone_path.empty() && skeleton_path.empty())
       throw InvalidInput("--backbone needs --skeleton (the report names that skeleton's nodes)");
     for (const std::string& out : {output, report_path, skeleton_out}) {
@@ -171,9 +193,22 @@ int main(int argc, char** argv) {
       return 0;
     }
     const SymmetrizeResult r = symmetrize(mesh, skeleton, backbone, pairs, opt);
+    ExtrinsicResult er;
+    if (extrinsic) er = extrinsic_symmetrize(r.mesh, r.symmetric_map, r.skeleton.skeleton, r.bones, eopt);
+    const SurfaceMesh& result_mesh = extrinsic ? er.mesh : r.mesh;
     clock.restart();
     MeshWriteReport wr;
-    write_mesh(output, r.mesh, {}, &wr);
+    write_mesh(output, result_mesh, {}, &wr);
+    // In-between meshes: linear in the vertex positions, through the intrinsic result when
+    // the extrinsic step follows (the first half of the steps average, the second straighten).
+    for (int k = 1; k <= steps; ++k) {
+      const double t = static_cast<double>(k) / (steps + 1);
+      SurfaceMesh m = result_mesh;
+      if (!extrinsic) m.V = (1 - t) * mesh.V + t * r.mesh.V;
+      else if (t <= 0.5) m.V = (1 - 2 * t) * mesh.V + 2 * t * r.mesh.V;
+      else m.V = (2 - 2 * t) * r.mesh.V + (2 * t - 1) * er.mesh.V;
+      write_mesh(step_path(k), m);
+    }
     if (!skeleton_out.empty()) {
       std::string obj = skeleton_out;
       const auto dot = obj.rfind('.');
@@ -182,7 +217,7 @@ int main(int argc, char** argv) {
     }
     const double write_seconds = clock.seconds();
     if (!report_path.empty()) {
-      write_symmetrize_report(report_path, r, skeleton, opt, report_info(write_seconds));
+      write_symmetrize_report(report_path, r, skeleton, opt, report_info(write_seconds), extrinsic ? &er : nullptr);
     }
     if (!quiet) {
       print_warnings(r.warnings, wr);
@@ -190,6 +225,9 @@ int main(int argc, char** argv) {
                   "%.2f, backbone %.2f, symmetrize %.2f\n",
                   output.c_str(), r.pairs.size(), r.correspondence.chains.size(), r.mesh.num_vertices(),
                   100.0 * r.involution_violation, skeleton_seconds, backbone_seconds, r.seconds.total);
+      if (extrinsic)
+        std::printf("%s: extrinsic, mirror error %.2f%% -> %.2f%% of the diagonal in %d rounds (%.2f s)\n",
+                    output.c_str(), 100.0 * er.mirror_error_before, 100.0 * er.mirror_error_after, er.rounds, er.seconds);
     }
     return 0;
   });

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "skelsym/symmetrize/copy_symmetrize.h"
+#include "skelsym/symmetrize/extrinsic.h"
 #include "skelsym/symmetrize/symmetrize.h"
 
 namespace skelsym {
@@ -23,10 +24,12 @@ struct SymmetrizeReportInfo {
   std::vector<std::pair<std::string, double>> seconds;  ///< extra stage timings
 };
 
-/// Writes the report as JSON, atomically.
+/// Writes the report as JSON, atomically; with `extrinsic`, also its `"extrinsic"` section
+/// (the output is then that result's mesh; the symmetric map is unchanged).
 /// \throw IoError if the file cannot be written.
 void write_symmetrize_report(const std::string& path, const SymmetrizeResult& result, const SkeletonGraph& skeleton,
-                             const SymmetrizeOptions& options, const SymmetrizeReportInfo& info);
+                             const SymmetrizeOptions& options, const SymmetrizeReportInfo& info,
+                             const ExtrinsicResult* extrinsic = nullptr);
 
 /// Writes the report of copy mode (same schema; `mode` "copy", with `copied` and
 /// `vertex_map_old_to_new`), atomically.

@@ -1,0 +1,74 @@
+// Mesh helpers shared by the symmetrization steps: vertex areas and adjacency, and local
+// untangling of faces a deformation turned over.
+#include "detail/untangle.h"
+
+#include <algorithm>
+
+#include <Eigen/Geometry>
+
+namespace skelsym::detail {
+
+// One third of the area of the faces around each vertex.
+Eigen::VectorXd vertex_areas(const MatX3d& V, const MatX3i& F) {
+  Eigen::VectorXd a = Eigen::VectorXd::Zero(V.rows());
+  for (int f = 0; f < F.rows(); ++f) {
+    const Vec3 p = V.row(F(f, 0)).transpose(), q = V.row(F(f, 1)).transpose(), r = V.row(F(f, 2)).transpose();
+    const double area = 0.5 * (q - p).cross(r - p).norm();
+    for (int k = 0; k < 3; ++k) a[F(f, k)] += area / 3.0;
+  }
+  return a;
+}
+
+std::vector<std::vector<int>> vertex_adjacency(int nv, const MatX3i& F) {
+  std::vector<std::vector<int>> adj(nv);
+  for (int f = 0; f < F.rows(); ++f)
+    for (int k = 0; k < 3; ++k) adj[F(f, k)].push_back(F(f, (k + 1) % 3)), adj[F(f, (k + 1) % 3)].push_back(F(f, k));
+  for (auto& a : adj) {
+    std::sort(a.begin(), a.end());
+    a.erase(std::unique(a.begin(), a.end()), a.end());
+  }
+  return adj;
+}
+
+// Faces whose normal turned by more than 90° from the input (slivers of the input excluded).
+std::vector<int> flipped_faces(const MatX3d& V0, const MatX3d& V, const MatX3i& F, double min_area) {
+  std::vector<int> out;
+  for (int f = 0; f < F.rows(); ++f) {
+    auto normal = [&](const MatX3d& X) {
+      const Vec3 a = X.row(F(f, 0)).transpose(), b = X.row(F(f, 1)).transpose(), c = X.row(F(f, 2)).transpose();
+      return Vec3((b - a).cross(c - a));
+    };
+    const Vec3 n0 = normal(V0);
+    if (0.5 * n0.norm() < min_area) continue;
+    if (n0.dot(normal(V)) <= 0) out.push_back(f);
+  }
+  return out;
+}
+
+// Local untangling: the vertices of flipped faces and their neighbours move to the average of
+// their neighbours, a few rounds, until no face is flipped. Folds appear where blended bone
+// transforms meet (armpits, crotch); the smoothing is confined to them.
+int untangle(const MatX3d& V0, MatX3d& V, const MatX3i& F, const std::vector<std::vector<int>>& vadj, int rounds) {
+  const double mean_area = vertex_areas(V0, F).sum() / std::max<long>(1, F.rows());
+  std::vector<int> flipped = flipped_faces(V0, V, F, 1e-3 * mean_area);
+  const int initial = static_cast<int>(flipped.size());
+  for (int r = 0; r < rounds && !flipped.empty(); ++r) {
+    std::vector<char> mark(V.rows(), 0);
+    for (const int f : flipped)
+      for (int k = 0; k < 3; ++k) {
+        mark[F(f, k)] = 1;
+        for (const int w : vadj[F(f, k)]) mark[w] = 1;
+      }
+    const MatX3d before = V;
+    for (int v = 0; v < V.rows(); ++v) {
+      if (!mark[v] || vadj[v].empty()) continue;
+      Vec3 avg = Vec3::Zero();
+      for (const int w : vadj[v]) avg += before.row(w).transpose();
+      V.row(v) = (avg / static_cast<double>(vadj[v].size())).transpose();
+    }
+    flipped = flipped_faces(V0, V, F, 1e-3 * mean_area);
+  }
+  return initial;
+}
+
+}  // namespace skelsym::detail
