@@ -9,6 +9,9 @@
 #include "skelsym/core/exceptions.h"
 #include "skelsym/skeleton/skeleton_paths.h"
 
+#include "../detail/point_tree.h"
+#include <Eigen/Eigenvalues>
+
 namespace skelsym {
 namespace {
 
@@ -138,9 +141,14 @@ SkeletonMirror::SkeletonMirror(const SkeletonGraph& g, const SkeletonCorresponde
     plane_normal_[i] = std::cos(angle) * rP[i] + std::sin(angle) * q;
   }
   node_normal_.assign(N, Vec3::Zero());
+  node_offset_.assign(N, 0.0);
+  node_backbone_s_.assign(N, -1.0);
+  backbone_length_ = s.empty() ? 0.0 : s.back();
   for (int v = 0; v < N; ++v)
-    if (c.role[v] == NodeRole::Centre && c.centre_root[v] >= 0 && ppos[c.centre_root[v]] >= 0)
+    if (c.role[v] == NodeRole::Centre && c.centre_root[v] >= 0 && ppos[c.centre_root[v]] >= 0) {
       node_normal_[v] = plane_normal_[ppos[c.centre_root[v]]];
+      node_backbone_s_[v] = s[ppos[c.centre_root[v]]];
+    }
 
   // Arc lengths of the chains, asked once per reflected point.
   arclength_a_.resize(c.chains.size());
@@ -206,8 +214,9 @@ SkeletonMirror::Local SkeletonMirror::local(const Vec3& x, int bone) const {
     const Vec3 o = (1 - best_f) * pos(g, n0) + best_f * pos(g, n1);
     Vec3 w = (1 - best_f) * node_normal_[n0] + best_f * node_normal_[n1];
     if (w.norm() < 1e-12) return L;
+    const double offset = (1 - best_f) * node_offset_[n0] + best_f * node_offset_[n1];
     w.normalize();
-    L.origin = L.image_origin = o;
+    L.origin = L.image_origin = o + offset * w;
     L.frame = Eigen::Matrix3d::Identity();
     L.image_frame = Eigen::Matrix3d::Identity() - 2 * w * w.transpose();
     L.ok = true;
@@ -240,6 +249,120 @@ bool SkeletonMirror::reflect(const Vec3& x, int bone, Vec3& image, Eigen::Matrix
   image = L.image_origin + M * (x - L.origin);
   if (linear) *linear = M;
   return true;
+}
+
+void SkeletonMirror::refine_centre_planes(const MatX3d& V, const std::vector<int>& vertex_bone, int bins, int rounds,
+                                          double max_turn_deg) {
+  if (bins < 1 || rounds < 1 || !(backbone_length_ > 0)) return;
+  const SkeletonGraph& g = *g_;
+  const SkeletonCorrespondence& c = *c_;
+  // Centre vertices: their point on the bone, the node there and its backbone bin.
+  struct Member { int v; Vec3 origin; int node; };
+  std::vector<std::vector<Member>> members(static_cast<std::size_t>(bins));
+  std::vector<int> ids;
+  for (int v = 0; v < static_cast<int>(V.rows()); ++v) {
+    const int b = vertex_bone[static_cast<std::size_t>(v)];
+    if (b < 0) continue;
+    const Bone& bone = bones_->bones[static_cast<std::size_t>(b)];
+    const int probe = bone.nodes.size() > 1 ? bone.nodes[1] : bone.nodes[0];
+    if (c.role[probe] != NodeRole::Centre) continue;
+    const BonePoint bp = closest_on_bone(g, bone, V.row(v).transpose());
+    const int node = bone.nodes[static_cast<std::size_t>(bp.segment)];
+    if (node_backbone_s_[node] < 0 || node_normal_[node].norm() < 1e-12) continue;
+    const int bin = std::min(bins - 1, static_cast<int>(bins * node_backbone_s_[node] / backbone_length_));
+    members[static_cast<std::size_t>(bin)].push_back({v, bp.point, node});
+    ids.push_back(v);
+  }
+  if (ids.size() < 30) return;
+  const detail::PointTree tree(V, ids);
+
+  // Per bin: iterative closest point for the reflection, x ↦ its partner's position, with the
+  // worst third of the correspondences left out (the body is only roughly symmetric).
+  std::vector<Vec3> bin_normal(static_cast<std::size_t>(bins), Vec3::Zero());
+  std::vector<double> bin_offset(static_cast<std::size_t>(bins), 0.0), bin_s(static_cast<std::size_t>(bins), 0.0);
+  std::vector<char> valid(static_cast<std::size_t>(bins), 0);
+  for (int k = 0; k < bins; ++k) {
+    const auto& M = members[static_cast<std::size_t>(k)];
+    if (M.size() < 30) continue;
+    Vec3 w = Vec3::Zero();
+    double s_sum = 0;
+    for (const Member& m : M) {
+      const Vec3 n = node_normal_[m.node];
+      w += n.dot(node_normal_[M.front().node]) < 0 ? -n : n;
+      s_sum += node_backbone_s_[m.node];
+    }
+    if (w.norm() < 1e-12) continue;
+    w.normalize();
+    const Vec3 w0 = w;
+    double offset = 0;
+    double best_cost = std::numeric_limits<double>::infinity(), best_offset = 0;
+    Vec3 best_w = w;
+    for (int round = 0; round < rounds; ++round) {
+      std::vector<std::pair<double, std::size_t>> residual;
+      std::vector<Vec3> partner(M.size());
+      for (std::size_t i = 0; i < M.size(); ++i) {
+        const Vec3 x = V.row(M[i].v).transpose();
+        const Vec3 image = x - 2.0 * (w.dot(x - M[i].origin) - offset) * w;
+        partner[i] = V.row(tree.nearest(image)).transpose();
+        residual.push_back({(image - partner[i]).squaredNorm(), i});
+      }
+      std::sort(residual.begin(), residual.end());
+      const std::size_t keep = std::max<std::size_t>(10, 2 * residual.size() / 3);
+      // Keep the plane with the smallest trimmed residual seen (ICP on a discrete surface
+      // can creep past the optimum).
+      double cost = 0;
+      for (std::size_t r = 0; r < keep; ++r) cost += residual[r].first;
+      if (cost < best_cost) best_cost = cost, best_w = w, best_offset = offset;
+      Eigen::Matrix3d C = Eigen::Matrix3d::Zero();
+      for (std::size_t r = 0; r < keep; ++r) {
+        const std::size_t i = residual[r].second;
+        const Vec3 d = V.row(M[i].v).transpose() - partner[i];
+        C += d * d.transpose();
+      }
+      const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(C);
+      Vec3 w_new = eig.eigenvectors().col(2).normalized();
+      if (w_new.dot(w) < 0) w_new = -w_new;
+      // A refinement, not a new symmetry: a near-cylindrical torso (a quadruped's) would let
+      // the plane drift round its axis, away from the one the limbs indicate.
+      if (w_new.dot(w0) < std::cos(max_turn_deg * kPi / 180.0)) break;
+      double o = 0;
+      for (std::size_t r = 0; r < keep; ++r) {
+        const std::size_t i = residual[r].second;
+        o += w_new.dot(0.5 * (V.row(M[i].v).transpose() + partner[i]) - M[i].origin);
+      }
+      w = w_new, offset = o / static_cast<double>(keep);
+    }
+    bin_normal[static_cast<std::size_t>(k)] = best_w;
+    bin_offset[static_cast<std::size_t>(k)] = best_offset;
+    bin_s[static_cast<std::size_t>(k)] = s_sum / static_cast<double>(M.size());
+    valid[static_cast<std::size_t>(k)] = 1;
+  }
+  // Nodes take the refined plane of the bins around them, linear in backbone arc length.
+  std::vector<int> good;
+  for (int k = 0; k < bins; ++k)
+    if (valid[static_cast<std::size_t>(k)]) good.push_back(k);
+  if (good.empty()) return;
+  for (std::size_t a = 1; a < good.size(); ++a)  // consistent signs from bin to bin
+    if (bin_normal[good[a]].dot(bin_normal[good[a - 1]]) < 0) bin_normal[good[a]] = -bin_normal[good[a]], bin_offset[good[a]] = -bin_offset[good[a]];
+  for (int v = 0; v < g.num_nodes(); ++v) {
+    const double sv = node_backbone_s_[v];
+    if (sv < 0 || node_normal_[v].norm() < 1e-12) continue;
+    Vec3 w;
+    double offset;
+    if (sv <= bin_s[good.front()]) w = bin_normal[good.front()], offset = bin_offset[good.front()];
+    else if (sv >= bin_s[good.back()]) w = bin_normal[good.back()], offset = bin_offset[good.back()];
+    else {
+      std::size_t a = 0;
+      while (bin_s[good[a + 1]] < sv) ++a;
+      const double span = bin_s[good[a + 1]] - bin_s[good[a]];
+      const double f = span > 0 ? (sv - bin_s[good[a]]) / span : 0.5;
+      w = ((1 - f) * bin_normal[good[a]] + f * bin_normal[good[a + 1]]).normalized();
+      offset = (1 - f) * bin_offset[good[a]] + f * bin_offset[good[a + 1]];
+    }
+    // The reflection does not depend on the normal's sign; the offset is along it.
+    node_normal_[v] = w;
+    node_offset_[v] = offset;
+  }
 }
 
 }  // namespace skelsym

@@ -88,7 +88,7 @@ TEST_CASE("extrinsic: independently posed generated figures become mirror-symmet
 
 // Fails (hidden): the straightening follows *our* intrinsic map, and where that map is wrong
 // (TOSCA Kim scores of cat1 38%, docs/benchmarks.md) the shape is made symmetric about the
-// wrong pairs. Measured: david1 14.4% -> 10.2%, cat1 3.8% -> 5.2%, victoria1 5.5% -> 9.6%.
+// wrong pairs. Measured: david1 14.4% -> 11.5%, cat1 3.8% -> 4.7%, victoria1 5.5% -> 9.6%.
 TEST_CASE("extrinsic: articulated TOSCA shapes are straightened (ground-truth mirror pairs)", "[.known-failing][extrinsic]") {
   for (const char* name : {"david1", "cat1", "victoria1"}) {
     INFO(name);

@@ -28,6 +28,19 @@ class SkeletonMirror {
   /// for a bone of an unused segment, which has no mirror.
   bool reflect(const Vec3& x, int bone, Vec3& image, Eigen::Matrix3d* linear = nullptr) const;
 
+  /// Refines the mirror planes of the centre (backbone) bones on the surface they carry: per
+  /// arc-length bin of the backbone, iterative closest point for the reflection of the
+  /// vertices skinned to centre bones onto themselves (`rounds` iterations, the worst third of
+  /// the correspondences trimmed), giving each bin a normal and an offset from the skeleton;
+  /// nodes interpolate them along the backbone. The limb directions alone tilt the plane when
+  /// the limbs are posed asymmetrically (TOSCA cat1, dog0: the torso mirrored 5–9% off).
+  /// \param V #V by 3 the surface skinned to this mirror's skeleton
+  /// \param vertex_bone #V the bone of each vertex (-1 = none)
+  /// \param max_turn_deg a bin stops refining when its normal would turn farther than this from
+  ///        the limbs' estimate
+  void refine_centre_planes(const MatX3d& V, const std::vector<int>& vertex_bone, int bins, int rounds,
+                            double max_turn_deg);
+
   /// Local mirror-plane normal at each backbone node (in backbone order).
   [[nodiscard]] const std::vector<Vec3>& backbone_normals() const { return plane_normal_; }
 
@@ -44,6 +57,9 @@ class SkeletonMirror {
   const BoneSet* bones_;
   std::vector<Vec3> plane_normal_;       // per backbone index
   std::vector<Vec3> node_normal_;        // #N mirror normal for centre nodes
+  std::vector<double> node_offset_;      // #N plane offset from the node along node_normal_
+  std::vector<double> node_backbone_s_;  // #N backbone arc length of a centre node's root, -1 else
+  double backbone_length_ = 0;
   std::vector<std::vector<Eigen::Matrix3d>> frames_a_, frames_b_;  // per chain, per chain node
   std::vector<std::vector<double>> arclength_a_, arclength_b_;     // per chain, cumulative
 };

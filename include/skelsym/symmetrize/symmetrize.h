@@ -55,6 +55,12 @@ struct SymmetrizeOptions {
   /// correspondence is turned about the limb axis (independently posed limbs twist their
   /// frames), thinning limbs that were already equal (docs/symmetrize.md).
   bool radial_average = true;
+  /// Refine the torso's (centre bones') mirror planes on the surface: iterative-closest-point
+  /// rounds per arc-length bin of the backbone (0 = planes from the limb directions only, as
+  /// before; docs/symmetrize.md).
+  int centre_plane_rounds = 15;
+  int centre_plane_bins = 6;
+  double centre_plane_max_turn_deg = 20.0;
   LaplacianOptions laplacian;  ///< w_L = 0.6
   /// Rounds of local smoothing where faces came out flipped (0 = leave them).
   int untangle_rounds = 10;
