@@ -168,11 +168,22 @@ SkeletonMirror::SkeletonMirror(const SkeletonGraph& g, const SkeletonCorresponde
     const int ir = std::max(0, ppos[root]);
     const Vec3 t_root = tP[ir];
     const Vec3 u_root = plane_normal_[ir].cross(tP[ir]);  // in the mirror plane, ⊥ t
+    // The branches' first frames start from a direction of the mirror plane (so that the two
+    // sides' frames are mirror images): the backbone tangent or the in-plane normal to it,
+    // whichever is farther from parallel to *both* branches. A leg hanging along the spine
+    // has the tangent nearly parallel to it, and its projection is noise: the frames then
+    // rolled differently about the two legs and the legs' surfaces were mirrored to the wrong
+    // side of their partner (TOSCA michael0, victoria0).
+    const Vec3 ta = tangents(g, A)[0], tb = tangents(g, B)[0];
+    auto perpendicular = [](const Vec3& d, const Vec3& t) { return (d - d.dot(t) * t).norm(); };
+    const Vec3 reference = std::min(perpendicular(t_root, ta), perpendicular(t_root, tb)) >=
+                                   std::min(perpendicular(u_root, ta), perpendicular(u_root, tb))
+                               ? t_root
+                               : u_root;
     auto frames_along = [&](const std::vector<int>& br, double sign) {
       const std::vector<Vec3> t = tangents(g, br);
       std::vector<Eigen::Matrix3d> F(br.size());
-      Vec3 u = t_root - t_root.dot(t[0]) * t[0];
-      if (u.norm() < 0.2) u = u_root - u_root.dot(t[0]) * t[0];  // branch along the backbone
+      const Vec3 u = reference - reference.dot(t[0]) * t[0];
       F[0] = orthonormal(t[0], u, sign);
       for (std::size_t i = 1; i < br.size(); ++i) {
         const Vec3 ui = transport(F[i - 1].col(1), pos(g, br[i - 1]), t[i - 1], pos(g, br[i]), t[i]);

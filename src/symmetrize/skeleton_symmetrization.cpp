@@ -62,10 +62,17 @@ SymmetrizedSkeleton symmetrize_skeleton(const SkeletonGraph& g, const SkeletonCo
       while (i > 0 && g.radius[chain[i]] <= limit) --i;
       return i;
     };
-    const std::size_t ia = free_start(ch.a), ib = free_start(ch.b);
+    std::size_t ia = free_start(ch.a), ib = free_start(ch.b);
+    auto outside = [&](const std::vector<int>& chain, double whole, std::size_t start) {
+      return whole - path_length(g, std::vector<int>(chain.begin(), chain.begin() + static_cast<long>(start) + 1));
+    };
+    double la = outside(ch.a, ch.length_a, ia), lb = outside(ch.b, ch.length_b, ib);
+    if ((ia > 0 || ib > 0) && la > 0 && lb > 0 && ch.length_a > 0 && ch.length_b > 0 &&
+        std::abs(std::log((la / lb) / (ch.length_a / ch.length_b))) > std::log1p(opt.body_exit_tolerance)) {
+      ia = ib = 0;  // inconsistent body exits: stretch the whole chains
+      la = ch.length_a, lb = ch.length_b;
+    }
     out.stretch_start.push_back({static_cast<int>(ia), static_cast<int>(ib)});
-    const double la = ch.length_a - path_length(g, std::vector<int>(ch.a.begin(), ch.a.begin() + static_cast<long>(ia) + 1));
-    const double lb = ch.length_b - path_length(g, std::vector<int>(ch.b.begin(), ch.b.begin() + static_cast<long>(ib) + 1));
     double ka = 1.0, kb = 1.0;
     if (opt.equalize_lengths && la > 0 && lb > 0 && std::abs(la - lb) > opt.length_tolerance * 0.5 * (la + lb)) {
       const double target = 0.5 * (la + lb);

@@ -396,6 +396,24 @@ SymmetrizeResult symmetrize(const SurfaceMesh& mesh, const SkeletonGraph& skelet
     limbs[k][1] = {tip_vertex(V0, skeleton, w.vertex_node, ch.b, ch.b[sb]),
                    path_length(skeleton, std::vector<int>(ch.b.begin() + sb, ch.b.end()))};
     for (int side = 0; side < 2; ++side) limb_before[k][side] = measure(V0, areas0, k, side);
+    // The ring-area jump can fire far from the body (a knee, an ankle, a skirt's hem): on TOSCA
+    // legs it gave 0.04 against 0.19 of the diagonal for two equal legs, and the correction then
+    // stretched one leg by 42%. A measure that disagrees with the skeleton's length from where
+    // the limb leaves the body by more than `limb_measure_tolerance`, or a ratio of the two
+    // sides' measures that does, is not used: that pair keeps the skeleton lengths.
+    const double ea = limbs[k][0].expected, eb = limbs[k][1].expected;
+    const double ga = limb_before[k][0], gb = limb_before[k][1];
+    const bool ratio_off = ea > 0 && eb > 0 && ga > 0 && gb > 0 &&
+                           std::abs(std::log((ga / gb) / (ea / eb))) > std::log1p(opt.limb_measure_tolerance);
+    for (int side = 0; side < 2; ++side) {
+      const double expected = limbs[k][side].expected, got = limb_before[k][side];
+      if (ratio_off || (expected > 0 && got > 0 && std::abs(got / expected - 1.0) > opt.limb_measure_tolerance)) {
+        r.warnings.push_back("pair " + std::to_string(ch.pair) +
+                             ": the limb length measured on the surface disagrees with the skeleton; skeleton lengths used");
+        limb_before[k] = {0.0, 0.0};
+        break;
+      }
+    }
   }
   if (opt.edits.equalize_lengths)
     for (int round = 0; round < opt.length_rounds; ++round) {

@@ -25,6 +25,11 @@ struct SkeletonEditOptions {
   /// inside the body is an accident of the skeletonizer (measured: docs/symmetrize.md).
   bool stretch_outside_body = true;
   double body_radius_factor = 1.6;
+  /// The two sides' body exits are trusted only if their outside lengths keep the ratio of
+  /// the whole chains within this fraction; otherwise the whole chains are stretched. A thick
+  /// thigh ends the walk half-way down one leg and not the other (TOSCA horse0: equal legs
+  /// were made 0.27 and 0.52 of the diagonal long).
+  double body_exit_tolerance = 0.3;
   /// Chains whose lengths differ by less than this fraction of their mean are left as they
   /// are: below it the difference is measurement noise (the skeleton's, and the surface
   /// estimate's under independent poses: ≈ 3%, docs/symmetrize.md), and equal limbs must stay.

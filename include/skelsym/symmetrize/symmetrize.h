@@ -41,6 +41,10 @@ struct SymmetrizeOptions {
   /// measurement (docs/symmetrize.md).
   int length_rounds = 4;
   int length_bins = 20;
+  /// A surface measure further than this fraction from the skeleton's length of the same
+  /// limb (from where it leaves the body) is taken as failed, and that pair keeps the skeleton
+  /// lengths (docs/symmetrize.md).
+  double limb_measure_tolerance = 0.5;
   /// Vertex correspondence M_S ↔ M_R: candidates among the K nearest reflected vertices,
   /// cost = distance / mean edge length + normal_weight · (1 − cos normal angle).
   int neighbours = 8;
