@@ -262,8 +262,69 @@ bool SkeletonMirror::reflect(const Vec3& x, int bone, Vec3& image, Eigen::Matrix
   return true;
 }
 
+// The left-right direction at each limb pair's join from the surface: the centroid of the
+// vertices on the inner `root_fraction` of side A's chain minus side B's. The skeleton's own
+// estimate (branch points at 20%) follows how the limbs are posed; the roots' surface does not
+// (TOSCA wolf0, dog0: the torso planes were tilted 14–22° from the true one).
+void SkeletonMirror::planes_from_limb_roots(const MatX3d& V, const std::vector<int>& vertex_bone, double root_fraction) {
+  const SkeletonGraph& g = *g_;
+  const SkeletonCorrespondence& c = *c_;
+  const std::size_t nc = c.chains.size();
+  std::vector<Vec3> sum_a(nc, Vec3::Zero()), sum_b(nc, Vec3::Zero());
+  std::vector<int> count_a(nc, 0), count_b(nc, 0);
+  for (int v = 0; v < static_cast<int>(V.rows()); ++v) {
+    const int b = vertex_bone[static_cast<std::size_t>(v)];
+    if (b < 0) continue;
+    const Bone& bone = bones_->bones[static_cast<std::size_t>(b)];
+    const int probe = bone.nodes.size() > 1 ? bone.nodes[1] : bone.nodes[0];
+    const NodeRole role = c.role[probe];
+    if (role != NodeRole::SideA && role != NodeRole::SideB) continue;
+    const int chain = c.node_chain[probe];
+    if (chain < 0 || c.chains[static_cast<std::size_t>(chain)].parent >= 0) continue;
+    const BonePoint bp = closest_on_bone(g, bone, V.row(v).transpose());
+    const int node = bone.nodes[static_cast<std::size_t>(bp.segment)];
+    if (c.node_chain[node] != chain || c.node_ratio[node] > root_fraction) continue;
+    if (role == NodeRole::SideA) sum_a[chain] += V.row(v).transpose(), ++count_a[chain];
+    else sum_b[chain] += V.row(v).transpose(), ++count_b[chain];
+  }
+  struct Sample { double s; Vec3 d; };
+  std::vector<Sample> samples;
+  for (std::size_t k = 0; k < nc; ++k) {
+    const MatchedChain& ch = c.chains[k];
+    if (count_a[k] < 10 || count_b[k] < 10) continue;
+    const double sa = node_backbone_s_[ch.a[0]], sb = node_backbone_s_[ch.b[0]];
+    if (sa < 0 || sb < 0) continue;
+    samples.push_back({0.5 * (sa + sb), sum_a[k] / count_a[k] - sum_b[k] / count_b[k]});
+  }
+  if (samples.empty()) return;
+  std::stable_sort(samples.begin(), samples.end(), [](const Sample& x, const Sample& y) { return x.s < y.s; });
+  const std::vector<int>& P = c.backbone;
+  const std::vector<Vec3> tP = tangents(g, P);
+  std::vector<double> s(P.size(), 0.0);
+  for (std::size_t i = 1; i < P.size(); ++i) s[i] = s[i - 1] + edge_length(g, P[i - 1], P[i]);
+  std::vector<int> index(static_cast<std::size_t>(g.num_nodes()), -1);
+  for (std::size_t i = 0; i < P.size(); ++i) index[P[i]] = static_cast<int>(i);
+  for (int v = 0; v < g.num_nodes(); ++v) {
+    const double sv = node_backbone_s_[v];
+    if (sv < 0 || node_normal_[v].norm() < 1e-12 || c.centre_root[v] < 0 || index[c.centre_root[v]] < 0) continue;
+    Vec3 d;
+    if (sv <= samples.front().s) d = samples.front().d;
+    else if (sv >= samples.back().s) d = samples.back().d;
+    else {
+      std::size_t k = 0;
+      while (samples[k + 1].s < sv) ++k;
+      const double span = samples[k + 1].s - samples[k].s;
+      const double f = span > 0 ? (sv - samples[k].s) / span : 0.5;
+      d = (1 - f) * samples[k].d + f * samples[k + 1].d;
+    }
+    const Vec3 t = tP[static_cast<std::size_t>(index[c.centre_root[v]])];
+    const Vec3 n = d - d.dot(t) * t;
+    if (n.norm() > 1e-12) node_normal_[v] = n.normalized();
+  }
+}
+
 void SkeletonMirror::refine_centre_planes(const MatX3d& V, const std::vector<int>& vertex_bone, int bins, int rounds,
-                                          double max_turn_deg) {
+                                          double max_turn_deg, double root_fraction) {
   if (bins < 1 || rounds < 1 || !(backbone_length_ > 0)) return;
   const SkeletonGraph& g = *g_;
   const SkeletonCorrespondence& c = *c_;
@@ -288,18 +349,19 @@ void SkeletonMirror::refine_centre_planes(const MatX3d& V, const std::vector<int
   const detail::PointTree tree(V, ids);
 
   // Per bin: iterative closest point for the reflection, x ↦ its partner's position, with the
-  // worst third of the correspondences left out (the body is only roughly symmetric).
-  std::vector<Vec3> bin_normal(static_cast<std::size_t>(bins), Vec3::Zero());
-  std::vector<double> bin_offset(static_cast<std::size_t>(bins), 0.0), bin_s(static_cast<std::size_t>(bins), 0.0);
-  std::vector<char> valid(static_cast<std::size_t>(bins), 0);
+  // worst third of the correspondences left out (the body is only roughly symmetric), started
+  // from the planes in `normals`.
+  struct BinFit { Vec3 normal = Vec3::Zero(); double offset = 0, s = 0, cost = 0; bool valid = false; };
+  auto fit_bins = [&](const std::vector<Vec3>& normals) {
+  std::vector<BinFit> fits(static_cast<std::size_t>(bins));
   for (int k = 0; k < bins; ++k) {
     const auto& M = members[static_cast<std::size_t>(k)];
     if (M.size() < 30) continue;
     Vec3 w = Vec3::Zero();
     double s_sum = 0;
     for (const Member& m : M) {
-      const Vec3 n = node_normal_[m.node];
-      w += n.dot(node_normal_[M.front().node]) < 0 ? -n : n;
+      const Vec3 n = normals[m.node];
+      w += n.dot(normals[M.front().node]) < 0 ? -n : n;
       s_sum += node_backbone_s_[m.node];
     }
     if (w.norm() < 1e-12) continue;
@@ -343,10 +405,30 @@ void SkeletonMirror::refine_centre_planes(const MatX3d& V, const std::vector<int
       }
       w = w_new, offset = o / static_cast<double>(keep);
     }
-    bin_normal[static_cast<std::size_t>(k)] = best_w;
-    bin_offset[static_cast<std::size_t>(k)] = best_offset;
-    bin_s[static_cast<std::size_t>(k)] = s_sum / static_cast<double>(M.size());
-    valid[static_cast<std::size_t>(k)] = 1;
+    BinFit& fit = fits[static_cast<std::size_t>(k)];
+    fit.normal = best_w, fit.offset = best_offset, fit.cost = best_cost, fit.valid = true;
+    fit.s = s_sum / static_cast<double>(M.size());
+  }
+  return fits;
+  };
+  // Two starting planes, the better fit per bin kept: the limbs' skeleton directions (right
+  // for a twisted spine, TOSCA cat1) and their roots' surface (right for a posed quadruped,
+  // dog0, wolf0; see planes_from_limb_roots).
+  std::vector<BinFit> fits = fit_bins(node_normal_);
+  if (root_fraction > 0) {
+    const std::vector<Vec3> skeleton_normals = node_normal_;
+    planes_from_limb_roots(V, vertex_bone, root_fraction);
+    const std::vector<BinFit> from_roots = fit_bins(node_normal_);
+    node_normal_ = skeleton_normals;
+    for (int k = 0; k < bins; ++k)
+      if (from_roots[k].valid && (!fits[k].valid || from_roots[k].cost < fits[k].cost)) fits[k] = from_roots[k];
+  }
+  std::vector<Vec3> bin_normal(static_cast<std::size_t>(bins), Vec3::Zero());
+  std::vector<double> bin_offset(static_cast<std::size_t>(bins), 0.0), bin_s(static_cast<std::size_t>(bins), 0.0);
+  std::vector<char> valid(static_cast<std::size_t>(bins), 0);
+  for (int k = 0; k < bins; ++k) {
+    bin_normal[k] = fits[k].normal, bin_offset[k] = fits[k].offset, bin_s[k] = fits[k].s;
+    valid[k] = fits[k].valid ? 1 : 0;
   }
   // Nodes take the refined plane of the bins around them, linear in backbone arc length.
   std::vector<int> good;

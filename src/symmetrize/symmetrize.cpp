@@ -445,8 +445,9 @@ SymmetrizeResult symmetrize(const SurfaceMesh& mesh, const SkeletonGraph& skelet
   clock.restart();
   const SkeletonGraph& S1 = r.skeleton.skeleton;
   SkeletonMirror mirror(S1, c, r.bones);
-  if (opt.centre_plane_rounds > 0) 
-    mirror.refine_centre_planes(VS, w.heaviest, opt.centre_plane_bins, opt.centre_plane_rounds, opt.centre_plane_max_turn_deg);
+  if (opt.centre_plane_rounds > 0)
+    mirror.refine_centre_planes(VS, w.heaviest, opt.centre_plane_bins, opt.centre_plane_rounds, opt.centre_plane_max_turn_deg,
+                                opt.centre_plane_root_fraction);
   const MatX3d NS = vertex_normals(VS, F);
   MatX3d VR(nv, 3), NR(nv, 3);
   std::vector<char> has_mirror(nv, 0);

@@ -32,15 +32,15 @@ SymmetryMapScore tosca_score(const std::string& shape, double* violation) {
 }  // namespace
 
 TEST_CASE("TOSCA: the symmetric map against ground-truth mirror pairs", "[symmetrize][tosca][slow]") {
-  // Measured (docs/benchmarks.md): ≥ 90% within 0.05 on david0 96.4%, michael0 96.1%,
-  // victoria0 96.4%, cat0 98.4%, cat1 93.7%, centaur0 90.6%, horse0 93.4%, horse5 93.6%,
-  // wolf1 90.1%; short of the 90%: david1 66%, victoria1 59%, dog0 63%, wolf0 69%.
-  // This asserts the shapes that reach it (articulated cat1, horse5 and wolf1 among them),
-  // the others at what they reach, and a near-involution.
+  // Measured (docs/benchmarks.md): ≥ 90% within 0.05 on 10 of the 13 shapes (david0 96.4%,
+  // michael0 96.1%, victoria0 96.4%, cat0 98.4%, cat1 94.0%, dog0 90.1%, centaur0 95.4%,
+  // horse0 94.6%, horse5 93.6%, wolf1 90.3%; wolf0 84.6%); short of the 90%: david1
+  // 67.9%, victoria1 63.0%. This asserts the 90% where it holds, the others at what they reach,
+  // and a near-involution.
   for (const auto& [shape, within] : std::vector<std::pair<std::string, double>>{
            {"david0", 0.9},   {"michael0", 0.9}, {"victoria0", 0.9}, {"cat0", 0.9},  {"cat1", 0.9},
-           {"centaur0", 0.9}, {"horse0", 0.9},   {"horse5", 0.9},    {"wolf1", 0.9}, {"david1", 0.6},
-           {"victoria1", 0.5}, {"dog0", 0.6},    {"wolf0", 0.6}}) {
+           {"dog0", 0.9},     {"centaur0", 0.9}, {"horse0", 0.9},    {"horse5", 0.9}, {"wolf1", 0.9},
+           {"wolf0", 0.8},    {"david1", 0.6},   {"victoria1", 0.6}}) {
     double violation = 0;
     const SymmetryMapScore s = tosca_score(shape, &violation);
     WARN(shape << ": " << 100 * s.fraction_within << "% within 0.05, mean " << s.mean_error << ", involution violation "

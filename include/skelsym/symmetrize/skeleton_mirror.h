@@ -37,9 +37,12 @@ class SkeletonMirror {
   /// \param V #V by 3 the surface skinned to this mirror's skeleton
   /// \param vertex_bone #V the bone of each vertex (-1 = none)
   /// \param max_turn_deg a bin stops refining when its normal would turn farther than this from
-  ///        the limbs' estimate
+  ///        its starting plane
+  /// \param root_fraction if > 0, a second start: per limb pair, the left-right direction of
+  ///        the surface on the inner `root_fraction` of the two chains; per bin the fit with
+  ///        the smaller trimmed residual is kept
   void refine_centre_planes(const MatX3d& V, const std::vector<int>& vertex_bone, int bins, int rounds,
-                            double max_turn_deg);
+                            double max_turn_deg, double root_fraction);
 
   /// Local mirror-plane normal at each backbone node (in backbone order).
   [[nodiscard]] const std::vector<Vec3>& backbone_normals() const { return plane_normal_; }
@@ -51,6 +54,7 @@ class SkeletonMirror {
     bool ok = false;
   };
   [[nodiscard]] Local local(const Vec3& x, int bone) const;
+  void planes_from_limb_roots(const MatX3d& V, const std::vector<int>& vertex_bone, double root_fraction);
 
   const SkeletonGraph* g_;
   const SkeletonCorrespondence* c_;

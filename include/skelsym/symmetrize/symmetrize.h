@@ -65,6 +65,9 @@ struct SymmetrizeOptions {
   int centre_plane_rounds = 15;
   int centre_plane_bins = 6;
   double centre_plane_max_turn_deg = 20.0;
+  /// Second start of the refinement from the limb roots' surface (inner quarter of the chains;
+  /// 0 = off): a posed quadruped's limbs tilt the skeleton estimate by 14–22°.
+  double centre_plane_root_fraction = 0.25;
   LaplacianOptions laplacian;  ///< w_L = 0.6
   /// Rounds of local smoothing where faces came out flipped (0 = leave them).
   int untangle_rounds = 10;
