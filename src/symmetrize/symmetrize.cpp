@@ -400,11 +400,12 @@ SymmetrizeResult symmetrize(const SurfaceMesh& mesh, const SkeletonGraph& skelet
     // legs it gave 0.04 against 0.19 of the diagonal for two equal legs, and the correction then
     // stretched one leg by 42%. A measure that disagrees with the skeleton's length from where
     // the limb leaves the body by more than `limb_measure_tolerance`, or a ratio of the two
-    // sides' measures that does, is not used: that pair keeps the skeleton lengths.
+    // sides' measures further than `limb_ratio_tolerance` from the skeleton's ratio, is not
+    // used: that pair keeps the skeleton lengths.
     const double ea = limbs[k][0].expected, eb = limbs[k][1].expected;
     const double ga = limb_before[k][0], gb = limb_before[k][1];
     const bool ratio_off = ea > 0 && eb > 0 && ga > 0 && gb > 0 &&
-                           std::abs(std::log((ga / gb) / (ea / eb))) > std::log1p(opt.limb_measure_tolerance);
+                           std::abs(std::log((ga / gb) / (ea / eb))) > std::log1p(opt.limb_ratio_tolerance);
     for (int side = 0; side < 2; ++side) {
       const double expected = limbs[k][side].expected, got = limb_before[k][side];
       if (ratio_off || (expected > 0 && got > 0 && std::abs(got / expected - 1.0) > opt.limb_measure_tolerance)) {

@@ -45,6 +45,10 @@ struct SymmetrizeOptions {
   /// limb (from where it leaves the body) is taken as failed, and that pair keeps the skeleton
   /// lengths (docs/symmetrize.md).
   double limb_measure_tolerance = 0.5;
+  /// The same for the ratio of the two sides' measures against the ratio of their skeleton
+  /// lengths: the surface corrects the skeleton by a few %, not by a fifth (TOSCA david1's equal
+  /// arms measured 0.20 and 0.25 of the diagonal, and one was shortened by a quarter).
+  double limb_ratio_tolerance = 0.2;
   /// Vertex correspondence M_S ↔ M_R: candidates among the K nearest reflected vertices,
   /// cost = distance / mean edge length + normal_weight · (1 − cos normal angle).
   int neighbours = 8;
