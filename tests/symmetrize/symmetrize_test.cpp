@@ -142,10 +142,10 @@ TEST_CASE("generated figures: equal limbs stay as they were", "[symmetrize][gene
     for (const auto& b : before) {
       if (b.length <= 0) continue;  // the head is too short to measure
       INFO("seed " << seed << " limb " << b.limb_id);
-      // Issue #4 asks for 1%; measured up to 2.8% in length (the length correction acting on
-      // measurement noise) and 1.4% in thickness (2.7% before the radial average;
-      // docs/symmetrize.md). This guards the level reached.
-      CHECK(std::abs(limb(after, b.limb_id).length / b.length - 1.0) <= 0.035);
+      // Issue #4 asks for 1%: measured up to 0.8% in length (2.8% with the old 3% length
+      // tolerance, which corrected measurement noise) and 1.4% in thickness (2.7% before the
+      // radial average; docs/symmetrize.md), so thickness is guarded at the level reached.
+      CHECK(std::abs(limb(after, b.limb_id).length / b.length - 1.0) <= 0.01);
       if (b.thickness > 0) CHECK(std::abs(limb(after, b.limb_id).thickness / b.thickness - 1.0) <= 0.02);
     }
   }

@@ -33,9 +33,9 @@ SymmetryMapScore tosca_score(const std::string& shape, double* violation) {
 
 TEST_CASE("TOSCA: the symmetric map against ground-truth mirror pairs", "[symmetrize][tosca][slow]") {
   // Measured (docs/benchmarks.md): ≥ 90% within 0.05 on 10 of the 13 shapes (david0 96.4%,
-  // michael0 96.1%, victoria0 96.4%, cat0 98.4%, cat1 94.0%, dog0 97.3%, centaur0 96.0%,
+  // michael0 92.0%, victoria0 96.2%, cat0 98.4%, cat1 94.0%, dog0 97.2%, centaur0 96.1%,
   // horse0 94.6%, horse5 93.3%, wolf1 90.3%); short of the 90%: wolf0 85.1%, david1
-  // 71.0%, victoria1 63.0%. This asserts the 90% where it holds, the others at what they reach,
+  // 69.9%, victoria1 63.1%. This asserts the 90% where it holds, the others at what they reach,
   // and a near-involution.
   for (const auto& [shape, within] : std::vector<std::pair<std::string, double>>{
            {"david0", 0.9},   {"michael0", 0.9}, {"victoria0", 0.9}, {"cat0", 0.9},  {"cat1", 0.9},

@@ -32,8 +32,10 @@ struct SkeletonEditOptions {
   double body_exit_tolerance = 0.3;
   /// Chains whose lengths differ by less than this fraction of their mean are left as they
   /// are: below it the difference is measurement noise (the skeleton's, and the surface
-  /// estimate's under independent poses: ≈ 3%, docs/symmetrize.md), and equal limbs must stay.
-  double length_tolerance = 0.03;
+  /// estimate's under independent poses), and equal limbs must stay. Measured: 0.03 changed
+  /// equal limbs of generated figures by up to 2.8%, 0.06 by at most 0.8%, with the 20%-longer
+  /// limbs' result unchanged (docs/symmetrize.md); smaller real asymmetries are left alone.
+  double length_tolerance = 0.06;
 };
 
 /// One edit, for the report.
