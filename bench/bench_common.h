@@ -18,9 +18,19 @@ inline double median(std::vector<double> v) {
   return n == 0 ? 0.0 : (n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]));
 }
 
+// A SurfaceMesh from vertex and triangle lists.
+inline SurfaceMesh mesh_from(const std::vector<Vec3>& V, const std::vector<std::array<int, 3>>& F) {
+  SurfaceMesh out;
+  out.V.resize(static_cast<Eigen::Index>(V.size()), 3);
+  for (std::size_t i = 0; i < V.size(); ++i) out.V.row(static_cast<Eigen::Index>(i)) = V[i].transpose();
+  out.F.resize(static_cast<Eigen::Index>(F.size()), 3);
+  for (std::size_t f = 0; f < F.size(); ++f)
+    for (int k = 0; k < 3; ++k) out.F(static_cast<Eigen::Index>(f), k) = F[f][static_cast<std::size_t>(k)];
+  return out;
+}
+
 // 1-to-4 midpoint subdivision: same surface, 4x the faces (to reach ~100k vertices).
 inline SurfaceMesh subdivide(const SurfaceMesh& m) {
-  SurfaceMesh out;
   std::map<std::pair<int, int>, int> mid;
   std::vector<Vec3> V;
   for (int i = 0; i < m.num_vertices(); ++i) V.push_back(m.V.row(i).transpose());
@@ -42,12 +52,7 @@ inline SurfaceMesh subdivide(const SurfaceMesh& m) {
     F.push_back({ca, bc, c});
     F.push_back({ab, bc, ca});
   }
-  out.V.resize(static_cast<Eigen::Index>(V.size()), 3);
-  for (std::size_t i = 0; i < V.size(); ++i) out.V.row(static_cast<Eigen::Index>(i)) = V[i].transpose();
-  out.F.resize(static_cast<Eigen::Index>(F.size()), 3);
-  for (std::size_t f = 0; f < F.size(); ++f)
-    for (int k = 0; k < 3; ++k) out.F(static_cast<Eigen::Index>(f), k) = F[f][static_cast<std::size_t>(k)];
-  return out;
+  return mesh_from(V, F);
 }
 
 // Longest-edge midpoint refinement up to `target_vertices`: same surface, more and smaller
@@ -89,13 +94,7 @@ inline SurfaceMesh refine_to(const SurfaceMesh& m, int target_vertices) {
     }
     if (split == 0) break;
   }
-  SurfaceMesh out;
-  out.V.resize(static_cast<Eigen::Index>(V.size()), 3);
-  for (std::size_t i = 0; i < V.size(); ++i) out.V.row(static_cast<Eigen::Index>(i)) = V[i].transpose();
-  out.F.resize(static_cast<Eigen::Index>(F.size()), 3);
-  for (std::size_t f = 0; f < F.size(); ++f)
-    for (int k = 0; k < 3; ++k) out.F(static_cast<Eigen::Index>(f), k) = F[f][static_cast<std::size_t>(k)];
-  return out;
+  return mesh_from(V, F);
 }
 
 }  // namespace skelsym::bench

@@ -212,16 +212,13 @@ ExtrinsicResult extrinsic_symmetrize(const SurfaceMesh& mesh, const std::vector<
     // (otherwise the jitter folds faces).
     MatX3d D = targets - Y;
     for (int k = 0; k < options.smoothing_rounds; ++k) {
-      MatX3d sum = MatX3d::Zero(n, 3);
-      Eigen::VectorXd deg = Eigen::VectorXd::Zero(n);
-      for (Eigen::Index f = 0; f < mesh.F.rows(); ++f)
-        for (int c = 0; c < 3; ++c) {
-          const int a = mesh.F(f, c), b = mesh.F(f, (c + 1) % 3);
-          sum.row(a) += D.row(b), sum.row(b) += D.row(a);
-          deg(a) += 1, deg(b) += 1;
-        }
-      for (int i = 0; i < n; ++i)
-        if (deg(i) > 0) D.row(i) = 0.5 * D.row(i) + 0.5 * sum.row(i) / deg(i);
+      const MatX3d before = D;
+      for (int i = 0; i < n; ++i) {
+        if (vadj[i].empty()) continue;
+        Vec3 mean = Vec3::Zero();
+        for (const int j : vadj[i]) mean += before.row(j).transpose();
+        D.row(i) = 0.5 * before.row(i) + 0.5 * (mean / static_cast<double>(vadj[i].size())).transpose();
+      }
     }
     X = laplacian_deform(Y, mesh.F, Y + D, weights, options.laplacian);
     // Faces the straightening turned over (against the skinned pose, which carries the

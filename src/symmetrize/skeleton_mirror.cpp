@@ -143,11 +143,13 @@ SkeletonMirror::SkeletonMirror(const SkeletonGraph& g, const SkeletonCorresponde
   node_normal_.assign(N, Vec3::Zero());
   node_offset_.assign(N, 0.0);
   node_backbone_s_.assign(N, -1.0);
+  node_tangent_.assign(N, Vec3::Zero());
   backbone_length_ = s.empty() ? 0.0 : s.back();
   for (int v = 0; v < N; ++v)
     if (c.role[v] == NodeRole::Centre && c.centre_root[v] >= 0 && ppos[c.centre_root[v]] >= 0) {
       node_normal_[v] = plane_normal_[ppos[c.centre_root[v]]];
       node_backbone_s_[v] = s[ppos[c.centre_root[v]]];
+      node_tangent_[v] = tP[ppos[c.centre_root[v]]];
     }
 
   // Arc lengths of the chains, asked once per reflected point.
@@ -298,15 +300,9 @@ void SkeletonMirror::planes_from_limb_roots(const MatX3d& V, const std::vector<i
   }
   if (samples.empty()) return;
   std::stable_sort(samples.begin(), samples.end(), [](const Sample& x, const Sample& y) { return x.s < y.s; });
-  const std::vector<int>& P = c.backbone;
-  const std::vector<Vec3> tP = tangents(g, P);
-  std::vector<double> s(P.size(), 0.0);
-  for (std::size_t i = 1; i < P.size(); ++i) s[i] = s[i - 1] + edge_length(g, P[i - 1], P[i]);
-  std::vector<int> index(static_cast<std::size_t>(g.num_nodes()), -1);
-  for (std::size_t i = 0; i < P.size(); ++i) index[P[i]] = static_cast<int>(i);
   for (int v = 0; v < g.num_nodes(); ++v) {
     const double sv = node_backbone_s_[v];
-    if (sv < 0 || node_normal_[v].norm() < 1e-12 || c.centre_root[v] < 0 || index[c.centre_root[v]] < 0) continue;
+    if (sv < 0 || node_normal_[v].norm() < 1e-12) continue;
     Vec3 d;
     if (sv <= samples.front().s) d = samples.front().d;
     else if (sv >= samples.back().s) d = samples.back().d;
@@ -317,7 +313,7 @@ void SkeletonMirror::planes_from_limb_roots(const MatX3d& V, const std::vector<i
       const double f = span > 0 ? (sv - samples[k].s) / span : 0.5;
       d = (1 - f) * samples[k].d + f * samples[k + 1].d;
     }
-    const Vec3 t = tP[static_cast<std::size_t>(index[c.centre_root[v]])];
+    const Vec3& t = node_tangent_[v];
     const Vec3 n = d - d.dot(t) * t;
     if (n.norm() > 1e-12) node_normal_[v] = n.normalized();
   }

@@ -7,6 +7,7 @@ set -u
 skeleton_tool=$1; backbone_tool=$2; tool=$3; data=$4
 work=$(mktemp -d); trap 'rm -rf "$work"' EXIT
 source "$(dirname "$0")/cli_common.sh"
+export PYTHONPATH="$(cd "$(dirname "$0")" && pwd)${PYTHONPATH:+:$PYTHONPATH}"  # off_mesh.py
 mesh="$data/meshes/cgal/homer.off"
 expect 0 "--help" -- "$tool" --help
 expect 0 "symmetrize (whole chain)" -- "$tool" "$mesh" -o "$work/out1.off" --report "$work/r1.json" --skeleton-out "$work/sym.json" -q
@@ -15,14 +16,7 @@ cmp -s "$work/out1.off" "$work/out2.off" && passes=$((passes+1)) || { echo "FAIL
 [ -s "$work/sym.obj" ] && passes=$((passes+1)) || { echo "FAIL --skeleton-out wrote no OBJ beside the JSON"; fails=$((fails+1)); }
 python3 - "$mesh" "$work/out1.off" "$work/r1.json" <<'PY' || fails=$((fails+1))
 import json, sys
-def off(path):
-    t = open(path).read().split()
-    assert t[0] == "OFF"
-    nv, nf = int(t[1]), int(t[2])
-    v = [tuple(map(float, t[4 + 3 * i: 7 + 3 * i])) for i in range(nv)]
-    at = 4 + 3 * nv
-    f = [tuple(map(int, t[at + 4 * i + 1: at + 4 * i + 4])) for i in range(nf)]
-    return v, f
+from off_mesh import off
 vi, fi = off(sys.argv[1]); vo, fo = off(sys.argv[2])
 assert len(vi) == len(vo), "vertex count changed"
 assert fi == fo, "face list changed"
@@ -68,14 +62,7 @@ expect 0 "copy mode again" -- "$tool" "$mesh" -o "$work/copy2.off" --mode copy -
 cmp -s "$work/copy1.off" "$work/copy2.off" && passes=$((passes+1)) || { echo "FAIL copy determinism: outputs differ"; fails=$((fails+1)); }
 python3 - "$mesh" "$work/copy1.off" "$work/c1.json" <<'PY' || fails=$((fails+1))
 import json, sys
-def off(path):
-    t = open(path).read().split()
-    assert t[0] == "OFF"
-    nv, nf = int(t[1]), int(t[2])
-    v = [tuple(map(float, t[4 + 3 * i: 7 + 3 * i])) for i in range(nv)]
-    at = 4 + 3 * nv
-    f = [tuple(map(int, t[at + 4 * i + 1: at + 4 * i + 4])) for i in range(nf)]
-    return v, f
+from off_mesh import off
 vi, fi = off(sys.argv[1]); vo, fo = off(sys.argv[2])
 d = json.load(open(sys.argv[3]))
 assert d["mode"] == "copy" and d["options"]["from"] == "left"
@@ -103,10 +90,9 @@ expect 1 "--skeleton-out in copy mode" -- "$tool" "$mesh" -o "$work/x.off" --mod
 expect 0 "--extrinsic --steps 3" -- "$tool" "$mesh" -o "$work/ext.off" --extrinsic --steps 3 --report "$work/e.json" -q
 python3 - "$mesh" "$work" <<'PY' && passes=$((passes+1)) || fails=$((fails+1))
 import json, os, sys
+from off_mesh import off
 mesh, work = sys.argv[1], sys.argv[2]
-def verts(path):
-    t = open(path).read().split()
-    return [tuple(map(float, t[4 + 3 * i: 7 + 3 * i])) for i in range(int(t[1]))]
+def verts(path): return off(path)[0]
 steps = [verts(os.path.join(work, "ext.step%d.off" % k)) for k in (1, 2, 3)]
 vin, vout = verts(mesh), verts(os.path.join(work, "ext.off"))
 assert all(len(s) == len(vin) for s in steps), "a step lost vertices"

@@ -63,6 +63,7 @@ class SkeletonMirror {
   std::vector<Vec3> node_normal_;        // #N mirror normal for centre nodes
   std::vector<double> node_offset_;      // #N plane offset from the node along node_normal_
   std::vector<double> node_backbone_s_;  // #N backbone arc length of a centre node's root, -1 else
+  std::vector<Vec3> node_tangent_;       // #N backbone tangent at a centre node's root
   double backbone_length_ = 0;
   std::vector<std::vector<Eigen::Matrix3d>> frames_a_, frames_b_;  // per chain, per chain node
   std::vector<std::vector<double>> arclength_a_, arclength_b_;     // per chain, cumulative
