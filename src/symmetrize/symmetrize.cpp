@@ -473,13 +473,24 @@ SymmetrizeResult symmetrize(const SurfaceMesh& mesh, const SkeletonGraph& skelet
     const int bone = w.heaviest[i];
     if (opt.radial_average && bone >= 0) {
       const Bone& b = r.bones.bones[static_cast<std::size_t>(bone)];
-      const Vec3 t = targets.row(i).transpose();
-      const double ri = closest_on_bone(S1, b, VS.row(i).transpose()).distance;
+      const Vec3 vi = VS.row(i).transpose();
+      const BonePoint own = closest_on_bone(S1, b, vi);
+      const double ri = own.distance;
       const double rj = closest_on_bone(S1, b, VR.row(j).transpose()).distance;
-      const BonePoint at = closest_on_bone(S1, b, t);
-      // Only off the bone's end caps' axis and where the mean stayed on the same side.
-      if (at.distance > 1e-9 * (ri + rj) && ri > 0 && rj > 0)
-        targets.row(i) = (at.point + (t - at.point) * (0.5 * (ri + rj) / at.distance)).transpose();
+      if (opt.radial_only) {
+        // The vertex keeps its direction from the bone and its place along it; only its
+        // distance becomes the mean. Averaging positions as well moves each vertex by half of
+        // its partner's angular mismatch about the bone (10–20° on posed limbs); the
+        // Laplacian fit of such targets lies inside the tube by r·(1 − cos), and equal limbs
+        // came out 1.4% thinner (docs/symmetrize.md).
+        if (ri > 0 && rj > 0) targets.row(i) = (own.point + (vi - own.point) * (0.5 * (ri + rj) / ri)).transpose();
+      } else {
+        const Vec3 t = targets.row(i).transpose();
+        const BonePoint at = closest_on_bone(S1, b, t);
+        // Only off the bone's end caps' axis and where the mean stayed on the same side.
+        if (at.distance > 1e-9 * (ri + rj) && ri > 0 && rj > 0)
+          targets.row(i) = (at.point + (t - at.point) * (0.5 * (ri + rj) / at.distance)).transpose();
+      }
     }
     weight[i] = w.rigidity[i] * w.rigidity[i];
     ++r.constrained_vertices;

@@ -130,25 +130,29 @@ TEST_CASE("generated figures: partner limbs get one thickness and closer lengths
 }
 
 TEST_CASE("generated figures: equal limbs stay as they were", "[symmetrize][generated][slow]") {
-  for (std::uint32_t seed = 1; seed <= 2; ++seed) {
-    FigureOptions fo = human_preset(seed);
-    fo.length_asymmetry = 0.0;
-    fo.pose_angle_deg = 20.0;
-    const Figure f = make_figure(fo);
-    const Chain c = run_chain(f.mesh);
-    if (!solved(f, c.backbone)) continue;
-    const LimbSampling ls = sample_limbs(f);
-    const auto before = measure_limbs(ls, f.mesh), after = measure_limbs(ls, c.result.mesh);
-    for (const auto& b : before) {
-      if (b.length <= 0) continue;  // the head is too short to measure
-      INFO("seed " << seed << " limb " << b.limb_id);
-      // Issue #4 asks for 1%: measured up to 0.8% in length (2.8% with the old 3% length
-      // tolerance, which corrected measurement noise) and 1.4% in thickness (2.7% before the
-      // radial average; docs/symmetrize.md), so thickness is guarded at the level reached.
-      CHECK(std::abs(limb(after, b.limb_id).length / b.length - 1.0) <= 0.01);
-      if (b.thickness > 0) CHECK(std::abs(limb(after, b.limb_id).thickness / b.thickness - 1.0) <= 0.02);
+  int figures = 0;
+  for (std::uint32_t seed = 1; seed <= 4; ++seed)
+    for (const bool quadruped : {false, true}) {
+      FigureOptions fo = quadruped ? quadruped_preset(seed) : human_preset(seed);
+      fo.length_asymmetry = 0.0;
+      fo.pose_angle_deg = 20.0;
+      const Figure f = make_figure(fo);
+      const Chain c = run_chain(f.mesh);
+      if (!solved(f, c.backbone)) continue;
+      ++figures;
+      const LimbSampling ls = sample_limbs(f);
+      const auto before = measure_limbs(ls, f.mesh), after = measure_limbs(ls, c.result.mesh);
+      for (const auto& b : before) {
+        if (b.length <= 0) continue;  // the head is too short to measure
+        INFO((quadruped ? "quadruped " : "human ") << seed << " limb " << b.limb_id);
+        // Issue #4: within 1%. Measured (seeds 1-4): humans up to 0.18% in length and 0.50%
+        // in thickness, quadrupeds 0.34% / 0.68%; with the Cartesian mean's direction
+        // (radial_only off) 0.8% / 1.4% and 1.3% / 3.3% (docs/symmetrize.md).
+        CHECK(std::abs(limb(after, b.limb_id).length / b.length - 1.0) <= 0.01);
+        if (b.thickness > 0) CHECK(std::abs(limb(after, b.limb_id).thickness / b.thickness - 1.0) <= 0.01);
+      }
     }
-  }
+  CHECK(figures >= 6);  // measured: all 8 solved
 }
 
 TEST_CASE("the symmetric map is a near-involution that maps left tips to right tips", "[symmetrize][generated]") {

@@ -63,6 +63,11 @@ struct SymmetrizeOptions {
   /// correspondence is turned about the limb axis (independently posed limbs twist their
   /// frames), thinning limbs that were already equal (docs/symmetrize.md).
   bool radial_average = true;
+  /// With `radial_average`: the target keeps the vertex's own direction from its bone and
+  /// its place along it, and only its distance from the bone is averaged with the partner's
+  /// (false: the direction and place of the Cartesian mean). The partner's angular mismatch
+  /// about the bone then no longer pulls the surface inwards (docs/symmetrize.md).
+  bool radial_only = true;
   /// Refine the torso's (centre bones') mirror planes on the surface: iterative-closest-point
   /// rounds per arc-length bin of the backbone (0 = planes from the limb directions only, as
   /// before; docs/symmetrize.md).
