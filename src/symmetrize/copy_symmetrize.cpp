@@ -549,12 +549,21 @@ CopyResult copy_symmetrize(const SurfaceMesh& mesh, const SkeletonGraph& skeleto
     const Limb lb = make_limb(g, adj, kg, hs, c.joins[k][1], c.pairs[k].b_node, c.joins[k][0] == c.joins[k][1] ? A : std::vector<int>{}, opt);
     std::size_t common = 0;
     while (common + 1 < A.size() && common + 1 < B.size() && A[common + 1] == B[common + 1]) ++common;
-    A.erase(A.begin(), A.begin() + static_cast<long>(common));
-    B.erase(B.begin(), B.begin() + static_cast<long>(common));
     const int ia = hs.path_position[c.joins[k][0]], ib = hs.path_position[c.joins[k][1]];
-    const int lo = std::max(0, std::min(ia, ib) - 1), hi = std::min<int>(static_cast<int>(backbone.size()) - 1, std::max(ia, ib) + 1);
+    // The body's axis where the two limbs part: P's direction over at least
+    // `tangent_window_radii` × the joining node's radius on either side of the joins. Over
+    // one edge it is the skeletonizer's noise at the junction: where P ends at the pelvis of a
+    // figure whose P runs up the spine into the lone arm, it tilted the plane by 10–28°, and
+    // the head was then taken for a lateral limb (measured: docs/symmetrize.md).
+    const double window = opt.tangent_window_radii * g.radius[c.joins[k][0]];
+    const double a_lo = arc[static_cast<std::size_t>(std::min(ia, ib))], a_hi = arc[static_cast<std::size_t>(std::max(ia, ib))];
+    int lo = std::max(0, std::min(ia, ib) - 1), hi = std::min<int>(static_cast<int>(backbone.size()) - 1, std::max(ia, ib) + 1);
+    while (lo > 0 && a_lo - arc[static_cast<std::size_t>(lo)] < window) --lo;
+    while (hi + 1 < static_cast<int>(backbone.size()) && arc[static_cast<std::size_t>(hi)] - a_hi < window) ++hi;
     Vec3 t = pos(g, backbone[hi]) - pos(g, backbone[lo]);
     t = t.norm() > 0 ? Vec3(t.normalized()) : Vec3::Zero();
+    A.erase(A.begin(), A.begin() + static_cast<long>(common));
+    B.erase(B.begin(), B.begin() + static_cast<long>(common));
     // Where the two limbs leave the body (their cut nodes): set by the body, not by the
     // limbs' poses; the points at 20% of the branches (SkeletonMirror's) carry the pose and
     // tilted the plane by up to 22° on generated figures posed independently.
@@ -697,7 +706,7 @@ CopyResult copy_symmetrize(const SurfaceMesh& mesh, const SkeletonGraph& skeleto
     cb.pair = j.pair;
     cb.synthesized = j.synthesize;
     std::vector<char> region[2];
-    bool ok[2] = {false, !j.synthesize};
+    bool ok[2] = {false, j.synthesize};  // a synthesis has no target region to find
     region[0] = limb_faces(w, vertex_node, j.limb[0], ok[0]);
     if (!j.synthesize) region[1] = limb_faces(w, vertex_node, j.limb[1], ok[1]);
     std::string what = j.synthesize ? "synthesis of node " + std::to_string(j.limb[0].end)

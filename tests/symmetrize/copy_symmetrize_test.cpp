@@ -107,9 +107,11 @@ std::vector<Vec3> positions(const SurfaceMesh& m, const std::vector<int>& ids, b
 
 }  // namespace
 
-// KNOWN FAILING (hidden tag, docs/symmetrize.md "Copy mode: limits"): on seeds 1-3 the
-// backbone runs through the remaining arm and the synthesis of its mirror is refused ("no
-// clean surface patch"), so no arm is restored. Kept as the acceptance test to make pass.
+// KNOWN FAILING (hidden tag, docs/symmetrize.md "Copy mode: limits"): on seeds 1-3 the arm is
+// now synthesized (one per figure; closed, manifold, no self-intersection, maps consistent),
+// but it lies 0.06-0.16 from the x = 0 mirror of its partner (the plane estimated from the
+// posed legs turns 4-10° about the spine), so the length measured at the ground-truth mirror
+// positions is 0.87-0.90 of the partner's. Kept as the acceptance test to make pass.
 TEST_CASE("copy mode synthesizes a missing arm with its partner's length", "[copy][generated][slow][.known-failing]") {
   int solved_figures = 0;
   for (std::uint32_t seed = 1; seed <= 3; ++seed) {
@@ -154,10 +156,10 @@ TEST_CASE("copy mode synthesizes a missing arm with its partner's length", "[cop
   CHECK(solved_figures >= 2);
 }
 
-// KNOWN FAILING (hidden tag, docs/symmetrize.md "Copy mode: limits"): one union per figure
-// is rejected as self-intersecting and the copied arm lies 0.13-0.22 from the x = 0 mirror
-// of the source (the estimated plane is tilted), so lengths measured at the ground-truth
-// mirror positions are 7-25% off. Kept as the acceptance test to make pass.
+// KNOWN FAILING (hidden tag, docs/symmetrize.md "Copy mode: limits"): the copies lie within
+// 0.020-0.032 of the x = 0 mirror of the source (tip radius 0.032), but lengths measured at
+// the ground-truth mirror positions are 0.89-0.96 of the source's (the estimated plane is
+// turned by a few degrees). Kept as the acceptance test to make pass.
 TEST_CASE("copy --from left gives the right limbs the left limbs' length", "[copy][generated][slow][.known-failing]") {
   int solved_figures = 0;
   for (std::uint32_t seed = 1; seed <= 2; ++seed) {

@@ -58,6 +58,9 @@ struct CopyOptions {
   /// Its mirror image is free when no surface vertex lies within this many tip radii (the
   /// skeleton radius at the tip) of the mirrored tip.
   double free_tip_radii = 1.0;
+  /// The backbone direction a pair's mirror plane must contain is taken over at least this
+  /// many joining-node radii on either side of the pair's joins (one edge is junction noise).
+  double tangent_window_radii = 1.0;
   ProgressCallback progress;  ///< stage "copy", once per limb
 };
 
