@@ -106,6 +106,8 @@ SkeletonMirror::SkeletonMirror(const SkeletonGraph& g, const SkeletonCorresponde
     branch_a[k] = A, branch_b[k] = B;
     const int ia = ppos[c.joins[k][0]], ib = ppos[c.joins[k][1]];
     if (ia < 0 || ib < 0) continue;
+    body_first_ = body_first_ < 0 ? std::min(ia, ib) : std::min({body_first_, ia, ib});
+    body_last_ = std::max({body_last_, ia, ib});
     const int i = (ia + ib) / 2;
     const Vec3 v = point_at_ratio(g, A, 0.2) - point_at_ratio(g, B, 0.2);
     const Vec3 vp = v - v.dot(tP[i]) * tP[i];
@@ -249,6 +251,29 @@ SkeletonMirror::Local SkeletonMirror::local(const Vec3& x, int bone) const {
            side_a ? -1.0 : 1.0, L.image_origin, L.image_frame);
   L.ok = true;
   return L;
+}
+
+bool SkeletonMirror::reflect_across_body(const Vec3& x, int bone, Vec3& image, Eigen::Matrix3d* linear) const {
+  if (body_first_ < 0 || bone < 0) return false;
+  const SkeletonGraph& g = *g_;
+  const SkeletonCorrespondence& c = *c_;
+  const Bone& b = bones_->bones.at(static_cast<std::size_t>(bone));
+  const int probe = b.nodes.size() > 1 ? b.nodes[1] : b.nodes[0];
+  if (c.role[probe] != NodeRole::Centre) return false;
+  const BonePoint bp = closest_on_bone(g, b, x);
+  const int n = b.nodes[static_cast<std::size_t>(bp.segment)];
+  const double sv = node_backbone_s_[n];
+  if (sv < 0) return false;
+  const std::vector<int>& P = c.backbone;
+  const int first = P[static_cast<std::size_t>(body_first_)], last = P[static_cast<std::size_t>(body_last_)];
+  const int at = sv < node_backbone_s_[first] ? first : sv > node_backbone_s_[last] ? last : -1;
+  if (at < 0 || node_normal_[at].norm() < 1e-12) return false;
+  const Vec3 w = node_normal_[at].normalized();
+  const Vec3 o = pos(g, at) + node_offset_[at] * w;
+  const Eigen::Matrix3d M = Eigen::Matrix3d::Identity() - 2 * w * w.transpose();
+  image = o + M * (x - o);
+  if (linear) *linear = M;
+  return true;
 }
 
 bool SkeletonMirror::reflect(const Vec3& x, int bone, Vec3& image, Eigen::Matrix3d* linear) const {

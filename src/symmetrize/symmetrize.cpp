@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <queue>
 
 #include <Eigen/Geometry>
@@ -452,10 +453,20 @@ SymmetrizeResult symmetrize(const SurfaceMesh& mesh, const SkeletonGraph& skelet
   const MatX3d NS = vertex_normals(VS, F);
   MatX3d VR(nv, 3), NR(nv, 3);
   std::vector<char> has_mirror(nv, 0);
+  // Beyond the outermost limb joins (P running into a tail or a neck) a vertex also gets the
+  // body's plane, and keeps the image that lands nearer the surface (docs/symmetrize.md).
+  std::unique_ptr<detail::PointTree> surface_tree;
+  if (opt.body_plane_beyond_joins) surface_tree = std::make_unique<detail::PointTree>(VS);
   for (int v = 0; v < nv; ++v) {
-    Vec3 image;
-    Eigen::Matrix3d M;
-    has_mirror[v] = mirror.reflect(VS.row(v).transpose(), w.heaviest[v], image, &M);
+    Vec3 image, body_image;
+    Eigen::Matrix3d M, body_M;
+    const Vec3 x = VS.row(v).transpose();
+    has_mirror[v] = mirror.reflect(x, w.heaviest[v], image, &M);
+    if (surface_tree && has_mirror[v] && mirror.reflect_across_body(x, w.heaviest[v], body_image, &body_M)) {
+      const double d_own = (VS.row(surface_tree->nearest(image)).transpose() - image).norm();
+      const double d_body = (VS.row(surface_tree->nearest(body_image)).transpose() - body_image).norm();
+      if (d_body < d_own) image = body_image, M = body_M;
+    }
     VR.row(v) = image.transpose();
     NR.row(v) = (M * NS.row(v).transpose()).transpose();
   }

@@ -44,6 +44,13 @@ class SkeletonMirror {
   void refine_centre_planes(const MatX3d& V, const std::vector<int>& vertex_bone, int bins, int rounds,
                             double max_turn_deg, double root_fraction);
 
+  /// For a point skinned to a centre bone beyond the outermost limb joins (a tail or a neck
+  /// that P runs into): its image across the body's plane at the nearest of those joins
+  /// instead of the bone's own plane. False when the bone is not such a bone. A caller picks
+  /// whichever image lands on the surface: a tail bent sideways has a plane turned with it,
+  /// which is right for the tail's own vertices but not for the rump skinned to it.
+  bool reflect_across_body(const Vec3& x, int bone, Vec3& image, Eigen::Matrix3d* linear = nullptr) const;
+
   /// Local mirror-plane normal at each backbone node (in backbone order).
   [[nodiscard]] const std::vector<Vec3>& backbone_normals() const { return plane_normal_; }
 
@@ -65,6 +72,7 @@ class SkeletonMirror {
   std::vector<double> node_backbone_s_;  // #N backbone arc length of a centre node's root, -1 else
   std::vector<Vec3> node_tangent_;       // #N backbone tangent at a centre node's root
   double backbone_length_ = 0;
+  int body_first_ = -1, body_last_ = -1;  // P indices of the outermost limb joins
   std::vector<std::vector<Eigen::Matrix3d>> frames_a_, frames_b_;  // per chain, per chain node
   std::vector<std::vector<double>> arclength_a_, arclength_b_;     // per chain, cumulative
 };

@@ -77,6 +77,11 @@ struct SymmetrizeOptions {
   /// Second start of the refinement from the limb roots' surface (inner quarter of the chains;
   /// 0 = off): a posed quadruped's limbs tilt the skeleton estimate by 14–22°.
   double centre_plane_root_fraction = 0.25;
+  /// A vertex skinned to a centre bone beyond the outermost limb joins (P running into a tail
+  /// or a neck) is also reflected across the body's plane at the nearest join, and takes the
+  /// image nearer the surface (false: the bone's own plane, which turns with a tail bent
+  /// sideways and sends the rump around its root astray; docs/symmetrize.md).
+  bool body_plane_beyond_joins = true;
   LaplacianOptions laplacian;  ///< w_L = 0.6
   /// Rounds of local smoothing where faces came out flipped (0 = leave them).
   int untangle_rounds = 10;
