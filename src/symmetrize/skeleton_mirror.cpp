@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numeric>
 
 #include <Eigen/Geometry>
 
@@ -249,8 +250,69 @@ SkeletonMirror::Local SkeletonMirror::local(const Vec3& x, int bone) const {
            side_a ? 1.0 : -1.0, L.origin, L.frame);
   at_ratio(g, side_a ? ch.b : ch.a, side_a ? s_b : s_a, side_a ? frames_b_[chain] : frames_a_[chain], r,
            side_a ? -1.0 : 1.0, L.image_origin, L.image_frame);
+  const double twist = static_cast<std::size_t>(chain) < twist_.size() ? twist_[static_cast<std::size_t>(chain)] : 0.0;
+  if (twist != 0.0) {
+    // B's frame turned about its first axis (the chain's direction): A → B uses it as the
+    // image frame, B → A as the source frame, so the map stays an involution.
+    Eigen::Matrix3d Rx = Eigen::Matrix3d::Identity();
+    Rx(1, 1) = Rx(2, 2) = std::cos(twist);
+    Rx(2, 1) = std::sin(twist), Rx(1, 2) = -std::sin(twist);
+    (side_a ? L.image_frame : L.frame) = (side_a ? L.image_frame : L.frame) * Rx;
+  }
   L.ok = true;
   return L;
+}
+
+int SkeletonMirror::refine_chain_twists(const MatX3d& V, const std::vector<int>& vertex_bone, int steps,
+                                        double min_gain) {
+  const SkeletonCorrespondence& c = *c_;
+  const std::size_t nc = c.chains.size();
+  twist_.assign(nc, 0.0);
+  if (steps < 2 || static_cast<std::size_t>(V.rows()) != vertex_bone.size()) return 0;
+  std::vector<std::vector<int>> on_a(nc), on_b(nc);
+  for (int v = 0; v < static_cast<int>(V.rows()); ++v) {
+    const int b = vertex_bone[static_cast<std::size_t>(v)];
+    if (b < 0) continue;
+    const Bone& bone = bones_->bones[static_cast<std::size_t>(b)];
+    const int probe = bone.nodes.size() > 1 ? bone.nodes[1] : bone.nodes[0];
+    const int chain = c.node_chain[probe];
+    if (chain < 0) continue;
+    if (c.role[probe] == NodeRole::SideA) on_a[static_cast<std::size_t>(chain)].push_back(v);
+    if (c.role[probe] == NodeRole::SideB) on_b[static_cast<std::size_t>(chain)].push_back(v);
+  }
+  int changed = 0;
+  for (std::size_t ch = 0; ch < nc; ++ch) {
+    if (on_a[ch].size() < 50 || on_b[ch].size() < 50) continue;
+    const detail::PointTree tree(V, on_b[ch]);
+    std::vector<int> sample;
+    const std::size_t stride = std::max<std::size_t>(1, on_a[ch].size() / 400);
+    for (std::size_t i = 0; i < on_a[ch].size(); i += stride) sample.push_back(on_a[ch][i]);
+    auto cost = [&](double angle) {
+      twist_[ch] = angle;
+      std::vector<double> d;
+      d.reserve(sample.size());
+      for (const int v : sample) {
+        Vec3 image;
+        if (!reflect(V.row(v).transpose(), vertex_bone[static_cast<std::size_t>(v)], image)) continue;
+        d.push_back((V.row(tree.nearest(image)).transpose() - image).norm());
+      }
+      if (d.empty()) return std::numeric_limits<double>::infinity();
+      // Trimmed mean: the worst fifth (joints, parts the other side lacks) does not count.
+      const auto cut = d.begin() + static_cast<long>(0.8 * static_cast<double>(d.size()));
+      std::nth_element(d.begin(), cut, d.end());
+      return std::accumulate(d.begin(), cut, 0.0) / static_cast<double>(std::max<long>(1, cut - d.begin()));
+    };
+    const double base = cost(0.0);
+    double best = base, best_angle = 0.0;
+    for (int k = 1; k < steps; ++k) {
+      const double angle = 2.0 * kPi * k / steps;
+      const double c_k = cost(angle);
+      if (c_k < best) best = c_k, best_angle = angle;
+    }
+    twist_[ch] = best < (1.0 - min_gain) * base ? best_angle : 0.0;
+    changed += twist_[ch] != 0.0;
+  }
+  return changed;
 }
 
 bool SkeletonMirror::reflect_across_body(const Vec3& x, int bone, Vec3& image, Eigen::Matrix3d* linear) const {

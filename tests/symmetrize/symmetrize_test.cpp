@@ -146,7 +146,7 @@ TEST_CASE("generated figures: equal limbs stay as they were", "[symmetrize][gene
         if (b.length <= 0) continue;  // the head is too short to measure
         INFO((quadruped ? "quadruped " : "human ") << seed << " limb " << b.limb_id);
         // Issue #4: within 1%. Measured (seeds 1-4): humans up to 0.18% in length and 0.50%
-        // in thickness, quadrupeds 0.34% / 0.68%; with the Cartesian mean's direction
+        // in thickness, quadrupeds 0.34% / 0.78%; with the Cartesian mean's direction
         // (radial_only off) 0.8% / 1.4% and 1.3% / 3.3% (docs/symmetrize.md).
         CHECK(std::abs(limb(after, b.limb_id).length / b.length - 1.0) <= 0.01);
         if (b.thickness > 0) CHECK(std::abs(limb(after, b.limb_id).thickness / b.thickness - 1.0) <= 0.01);

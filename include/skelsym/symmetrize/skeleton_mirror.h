@@ -51,6 +51,17 @@ class SkeletonMirror {
   /// which is right for the tail's own vertices but not for the rump skinned to it.
   bool reflect_across_body(const Vec3& x, int bone, Vec3& image, Eigen::Matrix3d* linear = nullptr) const;
 
+  /// Refines, per matched chain, the twist of the side-B frames about the chain's axis: the
+  /// angle (of `steps` evenly spaced, then kept only if the trimmed mean distance from the
+  /// images of side A's vertices to side B's surface drops by more than `min_gain`) at which
+  /// A's vertices land on B's. Rotation-minimizing frames transported from two independently
+  /// posed limb roots can end up turned against each other (TOSCA victoria1's thighs: the
+  /// front of one mapped to the back of the other).
+  /// \param V #V by 3 the surface skinned to this mirror's skeleton
+  /// \param vertex_bone #V the bone of each vertex (-1 = none)
+  /// \return the number of chains whose twist changed
+  int refine_chain_twists(const MatX3d& V, const std::vector<int>& vertex_bone, int steps, double min_gain);
+
   /// Local mirror-plane normal at each backbone node (in backbone order).
   [[nodiscard]] const std::vector<Vec3>& backbone_normals() const { return plane_normal_; }
 
@@ -75,6 +86,7 @@ class SkeletonMirror {
   int body_first_ = -1, body_last_ = -1;  // P indices of the outermost limb joins
   std::vector<std::vector<Eigen::Matrix3d>> frames_a_, frames_b_;  // per chain, per chain node
   std::vector<std::vector<double>> arclength_a_, arclength_b_;     // per chain, cumulative
+  std::vector<double> twist_;                                      // per chain, radians (B's frames)
 };
 
 }  // namespace skelsym

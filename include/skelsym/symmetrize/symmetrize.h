@@ -82,6 +82,12 @@ struct SymmetrizeOptions {
   /// image nearer the surface (false: the bone's own plane, which turns with a tail bent
   /// sideways and sends the rump around its root astray; docs/symmetrize.md).
   bool body_plane_beyond_joins = true;
+  /// Per matched chain, search the twist of one side's frames about the chain's axis among
+  /// this many angles, kept where it brings side A's mirrored vertices closer to side B's
+  /// surface by more than `chain_twist_min_gain` (trimmed mean distance; 0 or 1 = off;
+  /// docs/symmetrize.md).
+  int chain_twist_steps = 36;
+  double chain_twist_min_gain = 0.2;
   LaplacianOptions laplacian;  ///< w_L = 0.6
   /// Rounds of local smoothing where faces came out flipped (0 = leave them).
   int untangle_rounds = 10;
