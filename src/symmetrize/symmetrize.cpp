@@ -516,7 +516,7 @@ SymmetrizeResult symmetrize(const SurfaceMesh& mesh, const SkeletonGraph& skelet
   r.mesh = mesh;
   r.mesh.V = opt.skeleton_only ? VS : laplacian_deform(VS, F, targets, weight, opt.laplacian, &r.laplacian);
   if (!r.mesh.V.allFinite()) throw SolverError("symmetrize: the deformation produced non-finite coordinates");
-  r.untangled_faces = untangle(V0, r.mesh.V, F, vadj, opt.untangle_rounds);
+  r.untangled_faces = untangle(V0, r.mesh.V, F, vadj, opt.untangle_rounds, &VS, true);
   if (mesh.has_normals()) {
     r.mesh.N = vertex_normals(r.mesh.V, F);
     r.mesh.FN = F;

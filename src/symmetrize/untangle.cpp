@@ -48,7 +48,8 @@ std::vector<int> flipped_faces(const MatX3d& V0, const MatX3d& V, const MatX3i& 
 // Local untangling: the vertices of flipped faces and their neighbours move to the average of
 // their neighbours, a few rounds, until no face is flipped. Folds appear where blended bone
 // transforms meet (armpits, crotch); the smoothing is confined to them.
-int untangle(const MatX3d& V0, MatX3d& V, const MatX3i& F, const std::vector<std::vector<int>>& vadj, int rounds) {
+int untangle(const MatX3d& V0, MatX3d& V, const MatX3i& F, const std::vector<std::vector<int>>& vadj, int rounds,
+             const MatX3d* fallback, bool restore_reference) {
   const double mean_area = vertex_areas(V0, F).sum() / std::max<long>(1, F.rows());
   std::vector<int> flipped = flipped_faces(V0, V, F, 1e-3 * mean_area);
   const int initial = static_cast<int>(flipped.size());
@@ -68,6 +69,35 @@ int untangle(const MatX3d& V0, MatX3d& V, const MatX3i& F, const std::vector<std
     }
     flipped = flipped_faces(V0, V, F, 1e-3 * mean_area);
   }
+  // Folds the smoothing cannot open (the averaging's targets crossed over; CGAL man.off: 16
+  // faces left after 10 rounds and after 100): give the region around them back the
+  // fallback's positions, one more ring per round; then, if asked, for folds the fallback has
+  // too (skinning folds at an armpit), the reference `V0`'s own. Each phase keeps its best
+  // state. (Extrinsic straightening does not ask: going back to the unstraightened pose
+  // around a fold undid the straightening there, TOSCA david1 3.8 -> 6.2%.)
+  auto restore = [&](const MatX3d& from) {
+    if (from.rows() != V.rows() || flipped.empty()) return;
+    MatX3d best = V;
+    std::size_t best_count = flipped.size();
+    std::vector<char> region(V.rows(), 0);
+    for (int r = 0; r < rounds && !flipped.empty(); ++r) {
+      std::vector<char> grown = region;
+      for (int v = 0; v < V.rows(); ++v)
+        if (region[v])
+          for (const int w : vadj[v]) grown[w] = 1;
+      for (const int f : flipped)
+        for (int k = 0; k < 3; ++k) grown[F(f, k)] = 1;
+      region.swap(grown);
+      for (int v = 0; v < V.rows(); ++v)
+        if (region[v]) V.row(v) = from.row(v);
+      flipped = flipped_faces(V0, V, F, 1e-3 * mean_area);
+      if (flipped.size() < best_count) best = V, best_count = flipped.size();
+    }
+    V = best;
+    flipped = flipped_faces(V0, V, F, 1e-3 * mean_area);
+  };
+  if (fallback != nullptr) restore(*fallback);
+  if (restore_reference) restore(V0);
   return initial;
 }
 

@@ -90,6 +90,33 @@ TEST_CASE("outputs of real meshes are closed manifolds without flipped faces", "
   }
 }
 
+TEST_CASE("the other human and animal meshes stay valid where the input was and get no flipped faces", "[symmetrize][real][slow]") {
+  // Every human and animal mesh of the shared data whose backbone is detected (issue #3 lists
+  // the CGAL and libigl armadillos and KIDS 0001 as failures: 2, 19 and 140 flipped faces
+  // remain there, docs/symmetrize.md). CGAL man.off had 16 folds that local smoothing could
+  // not open; they are resolved by the fallback to the skinned shape.
+  for (const char* file :
+       {"meshes/cgal/man.off", "meshes/cgal/camel.off", "meshes/cgal/cow.off", "meshes/cgal/dino.off",
+        "meshes/cgal/triceratops.off", "meshes/cgal/elk.off", "meshes/cgal/bear.off", "meshes/cgal/bull.off",
+        "meshes/cgal/diplodocus.off", "meshes/cgal/elephant.off", "meshes/common3d/spot.obj", "meshes/common3d/horse.ply",
+        "meshes/hsis_rigged/wolf_clean.obj", "meshes/hsis_rigged/cow_clean.obj", "meshes/hsis_rigged/cheburashka.obj",
+        "meshes/libigl/elephant.obj", "meshes/libigl/camel_b.obj", "meshes/libigl/horse_quad.obj"}) {
+    INFO(file);
+    const SurfaceMesh mesh = read_mesh(shared_data(file));
+    SkeletonExtractionOptions so;
+    so.repair.keep_largest_component = true;  // the HSIS wolf has 3 components
+    const SkeletonExtractionResult sk = extract_skeleton(mesh, so);
+    const BackboneResult b = detect_backbone(sk.skeleton, BackboneOptions::recommended());
+    const SymmetrizeResult r = symmetrize(mesh, b.skeleton, b.path, b.pairs);
+    const DeformationCheck before = compare_faces(mesh, mesh), dc = compare_faces(mesh, r.mesh);
+    WARN(file << ": " << dc.flipped << " flipped, " << dc.new_degenerate << " new degenerate, involution violation "
+              << 100 * r.involution_violation << "%, " << r.untangled_faces << " faces untangled");
+    if (before.closed_manifold) CHECK(dc.closed_manifold);
+    CHECK(dc.new_degenerate == 0);
+    CHECK(dc.flipped == 0);
+  }
+}
+
 TEST_CASE("generated figures: partner limbs get one thickness and closer lengths", "[symmetrize][generated][slow]") {
   // Humans and quadrupeds whose right limbs are 20% longer and 20% thicker than the left,
   // posed independently; measured on the output mesh itself (support/symmetry_eval.h).
