@@ -100,6 +100,9 @@ void write_symmetrize_report(const std::string& path, const SymmetrizeResult& r,
                     {"bone_tolerance", options.bone_tolerance},
                     {"equalize_thickness", options.equalize_thickness},
                     {"radial_average", options.radial_average},
+                    {"radial_only", options.radial_only},
+                    {"chain_twist_steps", options.chain_twist_steps},
+                    {"body_plane_beyond_joins", options.body_plane_beyond_joins},
                     {"move_joins", options.edits.move_joins},
                     {"equalize_lengths", options.edits.equalize_lengths},
                     {"neighbours", options.neighbours},
@@ -152,7 +155,8 @@ void write_copy_report(const std::string& path, const CopyResult& r, int input_v
                     {"cap_depth_radii", options.cap_depth_radii},
                     {"synthesize_missing", options.synthesize_missing},
                     {"min_lateral_fraction", options.min_lateral_fraction},
-                    {"free_tip_radii", options.free_tip_radii}};
+                    {"free_tip_radii", options.free_tip_radii},
+                    {"tangent_window_radii", options.tangent_window_radii}};
   json seconds = {{"correspondence", r.seconds.correspondence}, {"regions", r.seconds.regions},
                   {"surgery", r.seconds.surgery}, {"symmetrize", r.seconds.total}};
   write_report_tail(path, doc, seconds, info, r.warnings, r.symmetric_map);
