@@ -156,6 +156,36 @@ TEST_CASE("generated figures: partner limbs get one thickness and closer lengths
   CHECK(figures >= 4);
 }
 
+TEST_CASE("generated figures with 10 and 30 percent asymmetry get one thickness and closer lengths", "[symmetrize][generated][slow]") {
+  // The issue's range: right limbs 10% or 30% longer and thicker. Measured (seeds 1-2, 4 solved
+  // figures each): thickness within 0.7%; lengths 10% apart end up 0.6-5.7% apart (one leg
+  // pair overshoots to -5.7%), 30% apart 1.5-6.1% apart (docs/symmetrize.md).
+  int figures = 0;
+  for (const double asymmetry : {0.1, 0.3})
+    for (std::uint32_t seed = 1; seed <= 2; ++seed)
+      for (const bool quadruped : {false, true}) {
+        FigureOptions fo = quadruped ? quadruped_preset(seed) : human_preset(seed);
+        fo.length_asymmetry = fo.thickness_asymmetry = asymmetry;
+        const Figure f = make_figure(fo);
+        const Chain c = run_chain(f.mesh);
+        REQUIRE(c.result.mesh.num_vertices() == f.mesh.num_vertices());
+        REQUIRE(c.result.mesh.F == f.mesh.F);
+        if (!solved(f, c.backbone)) continue;
+        ++figures;
+        const LimbSampling ls = sample_limbs(f);
+        const auto before = measure_limbs(ls, f.mesh), after = measure_limbs(ls, c.result.mesh);
+        for (const auto& p : f.pairs) {
+          INFO(asymmetry << (quadruped ? " quadruped " : " human ") << seed << " pair " << p[0] << "/" << p[1]);
+          const double t1 = limb(after, p[1]).thickness / limb(after, p[0]).thickness;
+          const double l0 = limb(before, p[1]).length / limb(before, p[0]).length;
+          const double l1 = limb(after, p[1]).length / limb(after, p[0]).length;
+          CHECK(std::abs(t1 - 1.0) <= 0.05);                  // issue #4: ≤ 5% in mean thickness
+          CHECK(std::abs(l1 - 1.0) < std::abs(l0 - 1.0));     // closer (the issue's 2% is not met)
+        }
+      }
+  CHECK(figures >= 6);  // measured: 8 of 8 (4 per asymmetry)
+}
+
 TEST_CASE("generated figures: equal limbs stay as they were", "[symmetrize][generated][slow]") {
   int figures = 0;
   for (std::uint32_t seed = 1; seed <= 4; ++seed)
