@@ -18,6 +18,20 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
+// The side (SideA or SideB) and matched chain of a side bone; role Unused and chain −1 for a
+// missing bone, a centre bone or a side node outside every chain.
+struct SideChain {
+  NodeRole role = NodeRole::Unused;
+  int chain = -1;
+};
+SideChain side_chain(const SkeletonCorrespondence& c, const BoneSet& bones, int bone) {
+  if (bone < 0) return {};
+  const int probe = bone_probe_node(bones.bones[static_cast<std::size_t>(bone)]);
+  const NodeRole role = c.role[probe];
+  if ((role != NodeRole::SideA && role != NodeRole::SideB) || c.node_chain[probe] < 0) return {};
+  return {role, c.node_chain[probe]};
+}
+
 Vec3 pos(const SkeletonGraph& g, int v) { return g.positions.row(v).transpose(); }
 
 // Unit tangents along a polyline of nodes (central differences, one-sided at the ends).
@@ -223,7 +237,7 @@ SkeletonMirror::Local SkeletonMirror::local(const Vec3& x, int bone) const {
   const int best = bp.segment;
   const double best_f = bp.fraction;
   const int n0 = b.nodes[best], n1 = b.nodes[std::min<std::size_t>(best + 1, b.nodes.size() - 1)];
-  const int probe = b.nodes.size() > 1 ? b.nodes[1] : b.nodes[0];
+  const int probe = bone_probe_node(b);
   const NodeRole role = c.role[probe];
   if (role == NodeRole::Unused) return L;
   if (role == NodeRole::Centre) {
@@ -271,14 +285,9 @@ int SkeletonMirror::refine_chain_twists(const MatX3d& V, const std::vector<int>&
   if (steps < 2 || static_cast<std::size_t>(V.rows()) != vertex_bone.size()) return 0;
   std::vector<std::vector<int>> on_a(nc), on_b(nc);
   for (int v = 0; v < static_cast<int>(V.rows()); ++v) {
-    const int b = vertex_bone[static_cast<std::size_t>(v)];
-    if (b < 0) continue;
-    const Bone& bone = bones_->bones[static_cast<std::size_t>(b)];
-    const int probe = bone.nodes.size() > 1 ? bone.nodes[1] : bone.nodes[0];
-    const int chain = c.node_chain[probe];
-    if (chain < 0) continue;
-    if (c.role[probe] == NodeRole::SideA) on_a[static_cast<std::size_t>(chain)].push_back(v);
-    if (c.role[probe] == NodeRole::SideB) on_b[static_cast<std::size_t>(chain)].push_back(v);
+    const SideChain sc = side_chain(c, *bones_, vertex_bone[static_cast<std::size_t>(v)]);
+    if (sc.chain < 0) continue;
+    (sc.role == NodeRole::SideA ? on_a : on_b)[static_cast<std::size_t>(sc.chain)].push_back(v);
   }
   int changed = 0;
   for (std::size_t ch = 0; ch < nc; ++ch) {
@@ -320,7 +329,7 @@ bool SkeletonMirror::reflect_across_body(const Vec3& x, int bone, Vec3& image, E
   const SkeletonGraph& g = *g_;
   const SkeletonCorrespondence& c = *c_;
   const Bone& b = bones_->bones.at(static_cast<std::size_t>(bone));
-  const int probe = b.nodes.size() > 1 ? b.nodes[1] : b.nodes[0];
+  const int probe = bone_probe_node(b);
   if (c.role[probe] != NodeRole::Centre) return false;
   const BonePoint bp = closest_on_bone(g, b, x);
   const int n = b.nodes[static_cast<std::size_t>(bp.segment)];
@@ -362,14 +371,11 @@ void SkeletonMirror::planes_from_limb_roots(const MatX3d& V, const std::vector<i
   std::vector<Vec3> sum_a(nc, Vec3::Zero()), sum_b(nc, Vec3::Zero());
   std::vector<int> count_a(nc, 0), count_b(nc, 0);
   for (int v = 0; v < static_cast<int>(V.rows()); ++v) {
-    const int b = vertex_bone[static_cast<std::size_t>(v)];
-    if (b < 0) continue;
-    const Bone& bone = bones_->bones[static_cast<std::size_t>(b)];
-    const int probe = bone.nodes.size() > 1 ? bone.nodes[1] : bone.nodes[0];
-    const NodeRole role = c.role[probe];
-    if (role != NodeRole::SideA && role != NodeRole::SideB) continue;
-    const int chain = c.node_chain[probe];
+    const SideChain sc = side_chain(c, *bones_, vertex_bone[static_cast<std::size_t>(v)]);
+    const int chain = sc.chain;
+    const NodeRole role = sc.role;
     if (chain < 0 || c.chains[static_cast<std::size_t>(chain)].parent >= 0) continue;
+    const Bone& bone = bones_->bones[static_cast<std::size_t>(vertex_bone[static_cast<std::size_t>(v)])];
     const BonePoint bp = closest_on_bone(g, bone, V.row(v).transpose());
     const int node = bone.nodes[static_cast<std::size_t>(bp.segment)];
     if (c.node_chain[node] != chain || c.node_ratio[node] > root_fraction) continue;
@@ -419,7 +425,7 @@ void SkeletonMirror::refine_centre_planes(const MatX3d& V, const std::vector<int
     const int b = vertex_bone[static_cast<std::size_t>(v)];
     if (b < 0) continue;
     const Bone& bone = bones_->bones[static_cast<std::size_t>(b)];
-    const int probe = bone.nodes.size() > 1 ? bone.nodes[1] : bone.nodes[0];
+    const int probe = bone_probe_node(bone);
     if (c.role[probe] != NodeRole::Centre) continue;
     const BonePoint bp = closest_on_bone(g, bone, V.row(v).transpose());
     const int node = bone.nodes[static_cast<std::size_t>(bp.segment)];

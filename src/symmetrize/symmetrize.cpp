@@ -55,7 +55,7 @@ struct BoneSide {
 };
 
 BoneSide bone_side(const SkeletonCorrespondence& c, const Bone& b) {
-  const int probe = b.nodes.size() > 1 ? b.nodes[1] : b.nodes[0];
+  const int probe = bone_probe_node(b);
   if (c.role[probe] != NodeRole::SideA && c.role[probe] != NodeRole::SideB) return {};
   return {c.node_chain[probe], c.role[probe] == NodeRole::SideA};
 }

@@ -78,7 +78,7 @@ int untangle(const MatX3d& V0, MatX3d& V, const MatX3i& F, const std::vector<std
   auto restore = [&](const MatX3d& from) {
     if (from.rows() != V.rows() || flipped.empty()) return;
     MatX3d best = V;
-    std::size_t best_count = flipped.size();
+    std::vector<int> best_flipped = flipped;
     std::vector<char> region(V.rows(), 0);
     for (int r = 0; r < rounds && !flipped.empty(); ++r) {
       std::vector<char> grown = region;
@@ -91,10 +91,10 @@ int untangle(const MatX3d& V0, MatX3d& V, const MatX3i& F, const std::vector<std
       for (int v = 0; v < V.rows(); ++v)
         if (region[v]) V.row(v) = from.row(v);
       flipped = flipped_faces(V0, V, F, 1e-3 * mean_area);
-      if (flipped.size() < best_count) best = V, best_count = flipped.size();
+      if (flipped.size() < best_flipped.size()) best = V, best_flipped = flipped;
     }
     V = best;
-    flipped = flipped_faces(V0, V, F, 1e-3 * mean_area);
+    flipped = best_flipped;
   };
   if (fallback != nullptr) restore(*fallback);
   if (restore_reference) restore(V0);

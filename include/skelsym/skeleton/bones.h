@@ -17,6 +17,10 @@ struct Bone {
   std::vector<int> nodes;  ///< from .. to inclusive, the skeleton nodes the bone stands for
 };
 
+/// The node that tells which part of the skeleton a bone belongs to: its first interior node
+/// (bone ends are joints shared with neighbouring bones), or its second node for a one-edge bone.
+inline int bone_probe_node(const Bone& b) { return b.nodes.size() > 1 ? b.nodes[1] : b.nodes[0]; }
+
 /// The bones of a skeleton.
 struct BoneSet {
   std::vector<Bone> bones;
