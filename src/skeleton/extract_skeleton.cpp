@@ -168,6 +168,8 @@ SkeletonExtractionResult extract_skeleton(const SurfaceMesh& mesh,
   result.raw_end_nodes = static_cast<int>(key_graph(g).end_nodes.size());
   result.prune = prune_short_branches(g, options.prune);
   recompute_radius(g, mesh.V);  // pruned spurs' vertices now belong to their junctions
+  result.forks = collapse_end_forks(g, mesh.V, options.forks);
+  if (!result.forks.removed_nodes.empty()) recompute_radius(g, mesh.V);
   report_progress(options.progress, "prune", 1.0);
   result.seconds.prune = clock.seconds();
 

@@ -166,6 +166,115 @@ PruneResult prune_short_branches(SkeletonGraph& g, const PruneOptions& options) 
   return r;
 }
 
+ForkResult collapse_end_forks(SkeletonGraph& g, const MatX3d& sample_positions, const ForkOptions& options) {
+  check_skeleton_graph(g);
+  if (!(options.max_reach_ratio >= 0.0) || !(options.max_digit_ratio >= 0.0))
+    throw InvalidInput("collapse_end_forks: max_reach_ratio and max_digit_ratio must be >= 0");
+  if (options.min_end_nodes < 2) throw InvalidInput("collapse_end_forks: min_end_nodes must be >= 2");
+  const int n = g.num_nodes();
+  ForkResult r;
+  r.old_to_new.resize(static_cast<std::size_t>(n));
+  for (int v = 0; v < n; ++v) r.old_to_new[v] = v;
+  if (options.max_reach_ratio == 0.0 && options.max_digit_ratio == 0.0) return r;
+  if (!g.has_samples() || g.radius.size() != n)
+    throw InvalidInput("collapse_end_forks: the skeleton needs samples and radii");
+  for (const auto& s : g.samples)
+    for (const int v : s)
+      if (v < 0 || v >= sample_positions.rows()) throw InvalidInput("collapse_end_forks: sample id out of range");
+
+  WorkGraph w(g);
+  int ends = w.num_end_nodes();
+  // How far the surface of an end branch reaches from its junction, in junction radii. The
+  // radius is the input's (the mean distance of the junction's own samples), so that what
+  // earlier collapses absorbed does not change later decisions.
+  auto reach = [&](const Branch& b) {
+    double far = 0.0;
+    for (const int v : b.nodes)
+      if (v != b.to)
+        for (const int s : w.samples[v]) far = std::max(far, (sample_positions.row(s) - w.positions.row(b.to)).norm());
+    return g.radius[b.to] > 0.0 ? far / g.radius[b.to] : std::numeric_limits<double>::infinity();
+  };
+  // The part of the graph beyond junction j away from its neighbour `stem_first`, if it is a
+  // tree: its nodes (j excluded) and, per end node in it, the path from that end node to j.
+  struct Beyond {
+    bool tree = true;
+    std::vector<int> nodes;
+    std::vector<Branch> tips;
+    double depth = 0.0;  // longest tip path
+  };
+  auto beyond = [&](int j, int stem_first) {
+    Beyond out;
+    std::vector<int> parent(static_cast<std::size_t>(n), -2);
+    std::vector<double> dist(static_cast<std::size_t>(n), 0.0);
+    parent[j] = -1;
+    parent[stem_first] = j;  // blocked: the stem's side
+    std::vector<int> stack;
+    for (const int u : w.adj[j])
+      if (u != stem_first) parent[u] = j, dist[u] = (w.positions.row(u) - w.positions.row(j)).norm(), stack.push_back(u);
+    while (!stack.empty() && out.tree) {
+      const int v = stack.back();
+      stack.pop_back();
+      out.nodes.push_back(v);
+      if (w.degree(v) == 1) {
+        Branch t{v, j, {}, dist[v]};
+        for (int x = v; x != -1; x = parent[x]) t.nodes.push_back(x);
+        out.depth = std::max(out.depth, dist[v]);
+        out.tips.push_back(std::move(t));
+      }
+      for (const int u : w.adj[v]) {
+        if (u == parent[v]) continue;
+        if (parent[u] != -2) {  // reached again: a loop, or the stem's side
+          out.tree = false;
+          break;
+        }
+        parent[u] = v;
+        dist[u] = dist[v] + (w.positions.row(u) - w.positions.row(v)).norm();
+        stack.push_back(u);
+      }
+    }
+    return out;
+  };
+  auto collapse = [&](int j, Beyond& part) {
+    for (const int v : part.nodes)
+      for (const int u : std::vector<int>(w.adj[v])) w.remove_edge(v, u);
+    for (const int v : part.nodes) {
+      w.absorb(j, v);
+      r.removed_nodes.push_back(v);
+    }
+    ends -= static_cast<int>(part.tips.size()) - 1;
+    for (Branch& t : part.tips) r.removed_branches.push_back(std::move(t));
+    r.collapsed_junctions.push_back(j);
+  };
+  bool changed = true;
+  while (changed) {
+    changed = false;
+    for (int j = 0; j < n; ++j) {  // ascending: deterministic
+      if (!w.alive[j] || w.degree(j) < 3) continue;
+      for (const int first : std::vector<int>(w.adj[j])) {
+        const Branch stem = w.walk(j, first);
+        if (stem.to == j) continue;  // a loop through j
+        Beyond part = beyond(j, first);
+        if (!part.tree || part.tips.size() < 2) continue;
+        // Bumps: the part is only end branches at j (one tip per neighbour of j, so no
+        // junction beyond it), each within the blob's radius.
+        bool bumps = options.max_reach_ratio > 0.0 && part.tips.size() + 1 == static_cast<std::size_t>(w.degree(j));
+        for (const Branch& t : part.tips) bumps = bumps && reach(t) <= options.max_reach_ratio;
+        // Digits: the whole part is short against the stem (it may hang from several
+        // junctions a hair apart, as a hand whose fingers the skeletonizer split).
+        const bool digits = options.max_digit_ratio > 0.0 && part.depth <= options.max_digit_ratio * stem.length;
+        if (!bumps && !digits) continue;
+        if (ends - static_cast<int>(part.tips.size()) + 1 < options.min_end_nodes) continue;
+        collapse(j, part);
+        changed = true;
+        break;  // j is an end node now
+      }
+    }
+  }
+  std::sort(r.removed_nodes.begin(), r.removed_nodes.end());
+  if (!r.removed_nodes.empty()) r.old_to_new = w.compact(g);
+  return r;
+}
+
 ContractResult contract_short_inner_branches(SkeletonGraph& g, const ContractOptions& options) {
   check_skeleton_graph(g);
   if (!(options.min_branch_length >= 0.0))

@@ -3,6 +3,7 @@
 #include <catch2/catch.hpp>
 
 #include <algorithm>
+#include <array>
 #include <functional>
 #include <limits>
 #include <map>
@@ -97,6 +98,32 @@ TEST_CASE("humans: hands with hands, feet with feet, the head on the backbone", 
   }
 }
 
+// An upright figure along y with hands spread along x and ears on top of the head (the
+// armadillos): the extreme points of each side.
+std::vector<Label> armadillo_labels(const SurfaceMesh& m) {
+  const double c = 0.5 * (m.V.col(0).minCoeff() + m.V.col(0).maxCoeff());
+  auto side = [c](bool left, double v) { return (v > c) == left; };
+  return {{"left hand", region(m, [](const Vec3& p) { return p(0); })},
+          {"right hand", region(m, [](const Vec3& p) { return -p(0); })},
+          {"left foot", region(m, [=](const Vec3& p) { return side(true, p(0)) ? -p(1) : -1e300; })},
+          {"right foot", region(m, [=](const Vec3& p) { return side(false, p(0)) ? -p(1) : -1e300; })},
+          {"left ear", region(m, [=](const Vec3& p) { return side(true, p(0)) ? p(1) : -1e300; })},
+          {"right ear", region(m, [=](const Vec3& p) { return side(false, p(0)) ? p(1) : -1e300; })}};
+}
+
+TEST_CASE("armadillos: hands, feet and ears paired although one foot and the hands end in claws", "[backbone][real][slow]") {
+  // The skeletons end one foot in a fork of toes and the other in one end node, and the hands
+  // in two or three claws placed differently on the two sides; the claw and toe forks are
+  // collapsed to the hand or foot (collapse_end_forks), so that the pairs are the ones a
+  // person names. Before that: a toe paired with the tail, claws crossed (docs/backbone.md).
+  const std::set<std::set<std::string>> expected = {
+      {"left hand", "right hand"}, {"left foot", "right foot"}, {"left ear", "right ear"}};
+  for (const std::string file : {"meshes/cgal/armadillo.off", "meshes/libigl/armadillo.obj"}) {
+    const SurfaceMesh mesh = read_mesh(shared_data(file));
+    check_pairs(file, armadillo_labels(mesh), bounding_box_diagonal(mesh.V), expected);
+  }
+}
+
 TEST_CASE("quadrupeds: front legs and hind legs paired, head and tail unpaired", "[backbone][real][slow]") {
   const std::set<std::set<std::string>> expected = {{"left front foot", "right front foot"},
                                                      {"left hind foot", "right hind foot"}};
@@ -107,12 +134,42 @@ TEST_CASE("quadrupeds: front legs and hind legs paired, head and tail unpaired",
   }
 }
 
+namespace {
+
+// A pair (a, b) is right when the mirror of one tip lands within 5% of the diagonal of the
+// other; the mirror of a point is the partner of its nearest ground-truth sample. Checks that
+// every pair is right and that there are at least `min_pairs` (and at most `max_pairs`).
+void check_against_truth(const SurfaceMesh& mesh, const std::vector<std::array<int, 2>>& truth, int min_pairs,
+                         int max_pairs) {
+  const double diagonal = bounding_box_diagonal(mesh.V);
+  auto mirror = [&](const Vec3& p) {
+    double best = std::numeric_limits<double>::infinity();
+    int partner = -1;
+    for (const auto& t : truth) {
+      const double d = (mesh.V.row(t[0]).transpose() - p).norm();
+      if (d < best) best = d, partner = t[1];
+    }
+    return Vec3(mesh.V.row(partner).transpose());
+  };
+  const BackboneResult r = detect_backbone(extract_skeleton(mesh).skeleton, BackboneOptions::recommended());
+  CHECK(static_cast<int>(r.pairs.size()) >= min_pairs);
+  CHECK(static_cast<int>(r.pairs.size()) <= max_pairs);
+  for (const auto& p : r.pairs) {
+    const Vec3 a = r.skeleton.positions.row(p.a_node).transpose();
+    const Vec3 b = r.skeleton.positions.row(p.b_node).transpose();
+    const double error = std::min((mirror(a) - b).norm(), (mirror(b) - a).norm()) / diagonal;
+    INFO("pair at " << a.transpose() << " / " << b.transpose() << " (K_p " << p.affinity << ")");
+    CHECK(error < 0.05);
+  }
+}
+
+}  // namespace
+
 TEST_CASE("TOSCA: every reported pair is a ground-truth mirror pair, limbs all paired", "[backbone][real][tosca][slow]") {
   // Labels from the data set rather than from rules: the ground-truth self-symmetry samples of
-  // tosca_5k (SOURCES.md). A pair (a, b) is right when the mirror of one tip lands within 5% of
-  // the diagonal of the other; the mirror of a point is the partner of its nearest sample.
-  // Every model has at least its limb pairs (humans hands and feet, quadrupeds front and hind
-  // legs, the centaur also arms); ears may be paired too when the skeleton has both.
+  // tosca_5k (SOURCES.md). Every model has at least its limb pairs (humans hands and feet,
+  // quadrupeds front and hind legs, the centaur also arms); ears may be paired too when the
+  // skeleton has both.
   const std::vector<std::pair<std::string, int>> shapes = {
       {"cat0", 2},      {"cat1", 2},      {"centaur0", 3},  {"david0", 2},      {"david1", 2},
       {"dog0", 2},      {"horse0", 2},    {"horse5", 2},    {"michael0", 2},    {"victoria0", 2},
@@ -122,27 +179,17 @@ TEST_CASE("TOSCA: every reported pair is a ground-truth mirror pair, limbs all p
     INFO(name);
     const std::string base = shared_data("meshes/tosca_5k/" + name);
     const SurfaceMesh mesh = read_mesh(base + ".off");
-    const auto truth = skelsym::test::read_tosca_5k_pairs(base, mesh.num_vertices());
-    const double diagonal = bounding_box_diagonal(mesh.V);
-    auto mirror = [&](const Vec3& p) {
-      double best = std::numeric_limits<double>::infinity();
-      int partner = -1;
-      for (const auto& t : truth) {
-        const double d = (mesh.V.row(t[0]).transpose() - p).norm();
-        if (d < best) best = d, partner = t[1];
-      }
-      return Vec3(mesh.V.row(partner).transpose());
-    };
-    const BackboneResult r = detect_backbone(extract_skeleton(mesh).skeleton, BackboneOptions::recommended());
-    CHECK(static_cast<int>(r.pairs.size()) >= min_pairs);
-    for (const auto& p : r.pairs) {
-      const Vec3 a = r.skeleton.positions.row(p.a_node).transpose();
-      const Vec3 b = r.skeleton.positions.row(p.b_node).transpose();
-      const double error = std::min((mirror(a) - b).norm(), (mirror(b) - a).norm()) / diagonal;
-      INFO("pair at " << a.transpose() << " / " << b.transpose() << " (K_p " << p.affinity << ")");
-      CHECK(error < 0.05);
-    }
+    check_against_truth(mesh, skelsym::test::read_tosca_5k_pairs(base, mesh.num_vertices()), min_pairs, 4);
   }
+}
+
+TEST_CASE("KIDS: hands and feet paired against the dense ground truth, nothing on the head", "[backbone][real][slow]") {
+  // The skeleton has three spurs on the dome of the head, two of which were paired (6.5% of the
+  // diagonal off), and one hand ends in a fork of fingers; both forks are collapsed now
+  // (collapse_end_forks). The file's map pairs every vertex (SOURCES.md); every 5th is used.
+  const SurfaceMesh mesh = read_mesh(shared_data("meshes/kids/0001.isometry.1.off"));
+  const std::vector<int> sym = skelsym::test::read_tosca_full_sym(shared_data("meshes/kids/sym.txt"), mesh.num_vertices());
+  check_against_truth(mesh, skelsym::test::pairs_from_map(sym, 5), 2, 2);
 }
 
 namespace {

@@ -242,3 +242,112 @@ TEST_CASE("short inner branches contract to their midpoint", "[skeleton]") {
     CHECK(g.samples[0] == std::vector<int>{0, 1});
   }
 }
+
+namespace {
+
+// A body (a chain of 10 unit steps along x) with a long limb (10 unit steps along y from node
+// 5) that ends in a hand: two digits at the limb's end and a third one at a junction 0.05
+// further along the limb (a hand whose fingers the skeletonizer split over two junctions).
+// On the body's far end, a head: three short bumps of length `bump` at a junction of radius 1.
+struct Hand {
+  SkeletonGraph g;
+  int wrist = -1, finger_junction = -1, head = -1, limb_root = -1;
+  std::vector<int> fingers, bumps;
+};
+
+Hand make_hand(double digit = 1.0, double bump = 1.0) {
+  Hand h;
+  h.g = make_graph({Vec3::Zero()}, {});
+  h.head = add_chain(h.g, 0, Vec3(1, 0, 0), 1.0, 10);  // 1..10; the head junction is node 10
+  h.limb_root = 5;
+  h.wrist = add_chain(h.g, 5, Vec3(0, 1, 0), 1.0, 10);
+  h.finger_junction = add_chain(h.g, h.wrist, Vec3(0, 1, 0), 0.05, 1);
+  h.fingers.push_back(add_chain(h.g, h.wrist, Vec3(1, 1, 0), digit / 4, 4));
+  h.fingers.push_back(add_chain(h.g, h.finger_junction, Vec3(0, 1, 0), digit / 4, 4));
+  h.fingers.push_back(add_chain(h.g, h.finger_junction, Vec3(-1, 1, 0), digit / 4, 4));
+  h.bumps.push_back(add_chain(h.g, h.head, Vec3(1, 0, 0), bump / 2, 2));
+  h.bumps.push_back(add_chain(h.g, h.head, Vec3(0, 0, 1), bump / 2, 2));
+  h.bumps.push_back(add_chain(h.g, h.head, Vec3(0, 0, -1), bump / 2, 2));
+  identity_samples(h.g);
+  h.g.radius = Eigen::VectorXd::Constant(h.g.num_nodes(), 0.2);
+  h.g.radius[h.head] = 1.0;
+  return h;
+}
+
+int end_count(const SkeletonGraph& g) { return static_cast<int>(key_graph(g).end_nodes.size()); }
+
+}  // namespace
+
+TEST_CASE("end forks of digits or of bumps collapse to one end node", "[skeleton]") {
+  SECTION("a hand of three short fingers on a long arm, split over two junctions, becomes an end") {
+    Hand h = make_hand(1.0, 3.0);  // fingers 1 against an arm of 10; the head's spurs reach 3 radii
+    const MatX3d samples = h.g.positions;
+    const int n = h.g.num_nodes();
+    REQUIRE(end_count(h.g) == 1 + 3 + 3);  // body start, fingers, head spurs
+    const ForkResult r = collapse_end_forks(h.g, samples);
+    REQUIRE(r.collapsed_junctions == std::vector<int>{h.wrist});
+    CHECK(r.removed_branches.size() == 3);
+    CHECK(end_count(h.g) == 1 + 1 + 3);
+    check_sample_partition(h.g, n);
+    // The wrist is an end node now, and holds the fingers' samples.
+    const int wrist = r.old_to_new[h.wrist];
+    REQUIRE(wrist >= 0);
+    CHECK(key_graph(h.g).degree[wrist] == 1);
+    for (const int f : h.fingers) {
+      CHECK(r.old_to_new[f] == -1);
+      CHECK(std::binary_search(h.g.samples[wrist].begin(), h.g.samples[wrist].end(), f));
+    }
+    CHECK(collapse_end_forks(h.g, samples).removed_nodes.empty());  // idempotent
+  }
+  SECTION("long digits and far-reaching spurs are kept (ears, a snout)") {
+    Hand h = make_hand(2.5, 3.0);  // 2.5 / 10 > 0.2; spurs reach 3 head radii > 1.5
+    const SkeletonGraph before = h.g;
+    const ForkResult r = collapse_end_forks(h.g, h.g.positions);
+    CHECK(r.collapsed_junctions.empty());
+    CHECK(h.g.edges == before.edges);
+  }
+  SECTION("three spurs inside the head's ball collapse, the head junction ends the body") {
+    Hand h = make_hand(2.5, 1.2);  // spurs reach 1.2 head radii; their stem (the body) is 5 long
+    const int n = h.g.num_nodes();
+    const ForkResult r = collapse_end_forks(h.g, h.g.positions);
+    REQUIRE(r.collapsed_junctions == std::vector<int>{h.head});
+    CHECK(end_count(h.g) == 1 + 3 + 1);
+    check_sample_partition(h.g, n);
+    ForkOptions off;
+    off.max_reach_ratio = 0.0;
+    Hand k = make_hand(2.5, 1.2);
+    CHECK(collapse_end_forks(k.g, k.g.positions, off).collapsed_junctions.empty());
+  }
+  SECTION("never below min_end_nodes; a loop beyond the junction is not a fork") {
+    SkeletonGraph g = make_graph({Vec3::Zero()}, {});
+    const int j = add_chain(g, 0, Vec3(1, 0, 0), 1.0, 10);
+    add_chain(g, j, Vec3(1, 1, 0), 0.25, 4);
+    add_chain(g, j, Vec3(1, -1, 0), 0.25, 4);
+    identity_samples(g);
+    g.radius = Eigen::VectorXd::Constant(g.num_nodes(), 0.2);
+    SkeletonGraph two = g;
+    ForkOptions o;
+    o.min_end_nodes = 3;
+    CHECK(collapse_end_forks(two, two.positions, o).collapsed_junctions.empty());  // 3 ends → 2
+    CHECK(collapse_end_forks(g, g.positions).collapsed_junctions.size() == 1);     // → 2 ends
+    // A small loop at the end of the limb: the part beyond the junction is not a tree.
+    SkeletonGraph loop = make_graph({{0, 0, 0}, {5, 0, 0}, {5.5, 0.5, 0}, {5.5, -0.5, 0}, {6, 0, 0}, {6.5, 0, 0}, {6, 1, 0}},
+                                    {{0, 1}, {1, 2}, {1, 3}, {2, 4}, {3, 4}, {4, 5}, {2, 6}});
+    identity_samples(loop);
+    loop.radius = Eigen::VectorXd::Constant(loop.num_nodes(), 0.2);
+    CHECK(collapse_end_forks(loop, loop.positions).collapsed_junctions.empty());
+  }
+  SECTION("bad input") {
+    Hand h = make_hand();
+    ForkOptions o;
+    o.max_digit_ratio = -1.0;
+    CHECK_THROWS_AS(collapse_end_forks(h.g, h.g.positions, o), InvalidInput);
+    o = {};
+    o.min_end_nodes = 1;
+    CHECK_THROWS_AS(collapse_end_forks(h.g, h.g.positions, o), InvalidInput);
+    const MatX3d too_few = h.g.positions.topRows(3);
+    CHECK_THROWS_AS(collapse_end_forks(h.g, too_few), InvalidInput);
+    h.g.radius.resize(0);
+    CHECK_THROWS_AS(collapse_end_forks(h.g, h.g.positions), InvalidInput);
+  }
+}

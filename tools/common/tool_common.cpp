@@ -79,4 +79,13 @@ void add_version_flag(CLI::App& app) {
   app.set_version_flag("--version", std::string(app.get_name()) + " (skelsym) " + version());
 }
 
+void add_fork_options(CLI::Option_group& group, ForkOptions& forks) {
+  group.add_option("--fork-reach", forks.max_reach_ratio,
+                   "collapse an end fork whose branches stay within this many junction radii (0 = off)")
+      ->capture_default_str();
+  group.add_option("--fork-digits", forks.max_digit_ratio,
+                   "collapse an end fork shorter than this fraction of its stem (0 = off)")
+      ->capture_default_str();
+}
+
 }  // namespace skelsym::tool

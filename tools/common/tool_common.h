@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "skelsym/core/progress.h"
+#include "skelsym/skeleton/prune.h"
 
 namespace skelsym::tool {
 
@@ -33,5 +34,8 @@ void write_json(const std::string& path, const nlohmann::json& doc);
 
 /// Adds the common --version flag.
 void add_version_flag(CLI::App& app);
+
+/// Adds --fork-reach and --fork-digits (collapse_end_forks) to a tool's skeleton options.
+void add_fork_options(CLI::Option_group& group, ForkOptions& forks);
 
 }  // namespace skelsym::tool

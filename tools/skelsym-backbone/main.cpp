@@ -59,6 +59,7 @@ int main(int argc, char** argv) {
   sg->add_flag("--largest-component", sk.repair.keep_largest_component, "keep the largest component");
   sg->add_option("--prune-length", sk.prune.min_branch_length, "prune end branches shorter than this")
       ->capture_default_str();
+  tool::add_fork_options(*sg, sk.forks);
 
   return tool::run(app, argc, argv, [&] {
     ensure_not_same_file(report_path, mesh_path);

@@ -58,13 +58,14 @@ int main(int argc, char** argv) {
                   "contract a decimated proxy when the mesh has more faces (0 = never)")->capture_default_str();
   mcf->add_option("--proxy-faces", opt.proxy.target_faces, "faces of the proxy")->capture_default_str();
 
-  auto* pr = app.add_option_group("Pruning", "removal of short end branches");
+  auto* pr = app.add_option_group("Pruning", "removal of short end branches, then collapse of end forks");
   pr->add_option("--prune-length", opt.prune.min_branch_length,
                  "remove end branches shorter than this fraction of the skeleton's diagonal (0 = off)")
       ->capture_default_str();
   pr->add_option("--prune-above-end-nodes", opt.prune.only_above_end_nodes,
                  "prune only when there are more end nodes than this (paper: 50; 0 = always)")
       ->capture_default_str();
+  tool::add_fork_options(*pr, opt.forks);
 
   auto* sd = app.add_option_group("SDF", "shape diameter function at end nodes");
   bool no_sdf = false;
@@ -97,6 +98,7 @@ int main(int argc, char** argv) {
     info.numbers = {{"source_faces", mesh.num_faces()},
                     {"mcf_iterations", r.mcf_iterations},
                     {"raw_end_nodes", r.raw_end_nodes},
+                    {"collapsed_forks", static_cast<double>(r.forks.collapsed_junctions.size())},
                     {"unmapped_vertices", static_cast<double>(r.unmapped_vertices.size())}};
     info.strings = {{"contracted_mesh", r.used_proxy ? "decimated proxy" : "full mesh"}};
     if (out_json.empty())

@@ -93,6 +93,7 @@ int main(int argc, char** argv) {
   ex->add_flag("--largest-component", sk.repair.keep_largest_component, "keep the largest component");
   ex->add_option("--prune-length", sk.prune.min_branch_length, "prune end branches shorter than this")
       ->capture_default_str();
+  tool::add_fork_options(*ex, sk.forks);
 
   return tool::run(app, argc, argv, [&] {
     const bool copy = mode == "copy";

@@ -24,6 +24,7 @@ struct SkeletonExtractionOptions {
   RepairOptions repair;  ///< what may be repaired before contraction
   McfOptions mcf;        ///< contraction parameters
   PruneOptions prune;    ///< spur removal (SIS §6: remove minor branches)
+  ForkOptions forks;     ///< after pruning: end forks of bumps or digits collapse to one end node
 
   /// Skeletonize a decimated proxy when the repaired mesh has more faces than this
   /// (0 = never). Off below 250k faces: measured (docs/benchmarks.md), a 20k-face proxy moves
@@ -60,6 +61,7 @@ struct SkeletonExtractionResult {
   bool mcf_converged = false;
   int raw_end_nodes = 0;      ///< end nodes before pruning
   PruneResult prune;
+  ForkResult forks;           ///< ids in it are those after pruning
   /// Input vertices that no node stands for: dropped by repair (isolated vertices, removed
   /// components). Empty for a clean mesh.
   std::vector<int> unmapped_vertices;

@@ -7,6 +7,7 @@
 
 #include <vector>
 
+#include "skelsym/core/types.h"
 #include "skelsym/skeleton/key_graph.h"
 #include "skelsym/skeleton/skeleton_graph.h"
 
@@ -47,6 +48,47 @@ struct PruneResult {
 /// \throw InvalidInput if `g` is malformed or the options are out of range
 ///        (negative `min_branch_length`, `min_end_nodes` < 2).
 PruneResult prune_short_branches(SkeletonGraph& g, const PruneOptions& options = {});
+
+/// Parameters of `collapse_end_forks`. Measured on the data set: docs/skeleton.md.
+struct ForkOptions {
+  /// Bumps on a blob: the fork collapses when every one of its end branches keeps its surface
+  /// samples within this multiple of the junction's radius from the junction. The three spurs
+  /// on the KIDS head dome reach 1.13–1.42 radii; the shortest real limbs of the data set
+  /// (Spot's legs) 1.63. 0 = off.
+  double max_reach_ratio = 1.5;
+  /// Digits of a limb: the fork collapses when every one of its end branches is shorter than
+  /// this fraction of the fork's stem (the one other branch at the junction). Toes and claws
+  /// of the armadillos and the KIDS fingers measure 0.12–0.18, the dinosaur's claws
+  /// 0.19–0.24, ears and heads 0.59 and more. 0 = off.
+  double max_digit_ratio = 0.2;
+  /// Never collapse if that would leave fewer end nodes than this (at least 2).
+  int min_end_nodes = 2;
+};
+
+/// What `collapse_end_forks` did. Ids are the input's.
+struct ForkResult {
+  std::vector<int> collapsed_junctions;  ///< junctions that became end nodes, in order
+  std::vector<Branch> removed_branches;  ///< the end branches removed; `to` is their junction
+  std::vector<int> removed_nodes;        ///< ascending
+  std::vector<int> old_to_new;           ///< #N_input new id of each node, -1 if removed
+};
+
+/// Collapses end forks: a junction whose branches are all end branches but one (the stem),
+/// at least two of them, becomes an end node itself when its end branches are either all
+/// bumps on a blob (`max_reach_ratio`) or all digits of a limb (`max_digit_ratio`).
+///
+/// Why: contraction leaves a round blob at the end of a part (a head dome) as two or three
+/// spurs of about the blob's radius, and a hand or foot as one end node on one side and as a
+/// fork of claws or toes on the other. The length threshold of `prune_short_branches` cannot
+/// tell either from short real limbs, and backbone detection pairs the spurs with each other
+/// or cannot pair the forked foot with its single-ended partner (docs/backbone.md).
+/// Repeats until nothing changes (a collapsed junction can complete the next fork). Samples
+/// of removed nodes move to the junction; renumbering as in `prune_short_branches`.
+/// \param sample_positions positions of the samples the nodes' `samples` index (the surface
+///        vertices)
+/// \throw InvalidInput if `g` is malformed, has no samples or radii, a sample id is out of
+///        range, or the options are out of range.
+ForkResult collapse_end_forks(SkeletonGraph& g, const MatX3d& sample_positions, const ForkOptions& options = {});
 
 /// Parameters of `contract_short_inner_branches`.
 struct ContractOptions {
