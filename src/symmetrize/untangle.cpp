@@ -50,8 +50,11 @@ std::vector<int> flipped_faces(const MatX3d& V0, const MatX3d& V, const MatX3i& 
 // transforms meet (armpits, crotch); the smoothing is confined to them.
 int untangle(const MatX3d& V0, MatX3d& V, const MatX3i& F, const std::vector<std::vector<int>>& vadj, int rounds,
              const MatX3d* fallback, bool restore_reference) {
-  const double mean_area = vertex_areas(V0, F).sum() / std::max<long>(1, F.rows());
-  std::vector<int> flipped = flipped_faces(V0, V, F, 1e-3 * mean_area);
+  // Only faces too small for a reliable normal are left out: at 1e-3 of the mean area, small
+  // but well-shaped input faces (KIDS 0001: 1.2e-4 of the mean, smallest angle > 0.1°) were
+  // left flipped, and they are flipped faces all the same.
+  const double min_area = 1e-8 * vertex_areas(V0, F).sum() / std::max<long>(1, F.rows());
+  std::vector<int> flipped = flipped_faces(V0, V, F, min_area);
   const int initial = static_cast<int>(flipped.size());
   for (int r = 0; r < rounds && !flipped.empty(); ++r) {
     std::vector<char> mark(V.rows(), 0);
@@ -67,30 +70,44 @@ int untangle(const MatX3d& V0, MatX3d& V, const MatX3i& F, const std::vector<std
       for (const int w : vadj[v]) avg += before.row(w).transpose();
       V.row(v) = (avg / static_cast<double>(vadj[v].size())).transpose();
     }
-    flipped = flipped_faces(V0, V, F, 1e-3 * mean_area);
+    flipped = flipped_faces(V0, V, F, min_area);
   }
   // Folds the smoothing cannot open (the averaging's targets crossed over; CGAL man.off: 16
-  // faces left after 10 rounds and after 100): give the region around them back the
-  // fallback's positions, one more ring per round; then, if asked, for folds the fallback has
-  // too (skinning folds at an armpit), the reference `V0`'s own. Each phase keeps its best
-  // state. (Extrinsic straightening does not ask: going back to the unstraightened pose
-  // around a fold undid the straightening there, TOSCA david1 3.8 -> 6.2%.)
+  // faces left after 10 rounds and after 100): blend towards the fallback's positions around
+  // them, V = from + α (V − from) with α = 0 on every fold seen so far and rising to 1 over a
+  // band of rings that widens each round; then, if asked, the same towards the reference
+  // `V0` for folds the fallback has too (skinning folds at an armpit). A hard copy of a
+  // growing region instead left a seam where the two shapes differ by several edge lengths,
+  // and the seam folded on dense meshes (KIDS 0001, 60k vertices: 93 faces left after 10
+  // rounds). Each phase keeps its best state. (Extrinsic straightening does not ask: going
+  // back to the unstraightened pose around a fold undid the straightening there, TOSCA
+  // david1 3.8 -> 6.2%.)
   auto restore = [&](const MatX3d& from) {
     if (from.rows() != V.rows() || flipped.empty()) return;
+    const MatX3d start = V;
     MatX3d best = V;
     std::vector<int> best_flipped = flipped;
-    std::vector<char> region(V.rows(), 0);
+    std::vector<char> seed(V.rows(), 0);
     for (int r = 0; r < rounds && !flipped.empty(); ++r) {
-      std::vector<char> grown = region;
-      for (int v = 0; v < V.rows(); ++v)
-        if (region[v])
-          for (const int w : vadj[v]) grown[w] = 1;
       for (const int f : flipped)
-        for (int k = 0; k < 3; ++k) grown[F(f, k)] = 1;
-      region.swap(grown);
+        for (int k = 0; k < 3; ++k) seed[F(f, k)] = 1;
+      // Ring distance from the folds, up to the band's width.
+      const int width = 2 * (r + 1);
+      std::vector<int> ring(V.rows(), width), frontier;
       for (int v = 0; v < V.rows(); ++v)
-        if (region[v]) V.row(v) = from.row(v);
-      flipped = flipped_faces(V0, V, F, 1e-3 * mean_area);
+        if (seed[v]) ring[v] = 0, frontier.push_back(v);
+      for (int d = 1; d < width && !frontier.empty(); ++d) {
+        std::vector<int> next;
+        for (const int v : frontier)
+          for (const int w : vadj[v])
+            if (ring[w] > d) ring[w] = d, next.push_back(w);
+        frontier.swap(next);
+      }
+      for (int v = 0; v < V.rows(); ++v) {
+        const double alpha = static_cast<double>(ring[v]) / width;
+        V.row(v) = from.row(v) + alpha * (start.row(v) - from.row(v));
+      }
+      flipped = flipped_faces(V0, V, F, min_area);
       if (flipped.size() < best_flipped.size()) best = V, best_flipped = flipped;
     }
     V = best;

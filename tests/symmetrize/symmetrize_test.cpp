@@ -91,18 +91,19 @@ TEST_CASE("outputs of real meshes are closed manifolds without flipped faces", "
 }
 
 TEST_CASE("the other human and animal meshes stay valid where the input was and get no flipped faces", "[symmetrize][real][slow]") {
-  // Every human and animal mesh of the shared data whose backbone is detected, except KIDS
-  // 0001 (93 flipped faces remain, docs/symmetrize.md). CGAL man.off had 16 folds that local
-  // smoothing could not open; they are resolved by the fallback to the skinned shape. The
-  // armadillos kept 2 and 19 flipped faces while their backbone was wrong (a toe paired with
-  // the tail); with the end forks collapsed (docs/skeleton.md) they have none.
+  // Every human and animal mesh of the shared data whose backbone is detected. CGAL man.off
+  // had 16 folds that local smoothing could not open; they are resolved by the fallback to
+  // the skinned shape. The armadillos kept 2 and 19 flipped faces while their backbone was
+  // wrong (a toe paired with the tail); with the end forks collapsed (docs/skeleton.md) they
+  // have none. KIDS 0001 (open, 60k vertices) kept 93 while the fallback was a hard copy of a
+  // growing region; blended in, none.
   for (const char* file :
        {"meshes/cgal/man.off", "meshes/cgal/camel.off", "meshes/cgal/cow.off", "meshes/cgal/dino.off",
         "meshes/cgal/triceratops.off", "meshes/cgal/elk.off", "meshes/cgal/bear.off", "meshes/cgal/bull.off",
         "meshes/cgal/diplodocus.off", "meshes/cgal/elephant.off", "meshes/common3d/spot.obj", "meshes/common3d/horse.ply",
         "meshes/hsis_rigged/wolf_clean.obj", "meshes/hsis_rigged/cow_clean.obj", "meshes/hsis_rigged/cheburashka.obj",
         "meshes/libigl/elephant.obj", "meshes/libigl/camel_b.obj", "meshes/libigl/horse_quad.obj",
-        "meshes/cgal/armadillo.off", "meshes/libigl/armadillo.obj"}) {
+        "meshes/cgal/armadillo.off", "meshes/libigl/armadillo.obj", "meshes/kids/0001.isometry.1.off"}) {
     INFO(file);
     const SurfaceMesh mesh = read_mesh(shared_data(file));
     SkeletonExtractionOptions so;

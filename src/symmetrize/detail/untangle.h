@@ -18,10 +18,11 @@ std::vector<int> flipped_faces(const MatX3d& V0, const MatX3d& V, const MatX3i& 
 
 /// Moves the vertices of faces flipped from `V0` (and their neighbours) to the average of
 /// their neighbours, up to `rounds` times, until none is flipped. Where faces stay flipped,
-/// the vertices around them take the positions of `fallback` (if given: a shape of the same
-/// mesh without those folds), then, with `restore_reference`, of `V0` itself, a region growing
-/// by one ring per round, up to `rounds` rounds each, keeping the state with the fewest
-/// flipped faces. Returns the number of flipped faces before.
+/// the shape is blended towards `fallback` (if given: a shape of the same mesh without those
+/// folds), then, with `restore_reference`, towards `V0` itself: fully at the folds, less over
+/// a band of rings around them that widens by two rings per round, up to `rounds` rounds
+/// each, keeping the state with the fewest flipped faces. Returns the number of flipped
+/// faces before.
 int untangle(const MatX3d& V0, MatX3d& V, const MatX3i& F, const std::vector<std::vector<int>>& vadj, int rounds,
              const MatX3d* fallback = nullptr, bool restore_reference = false);
 
