@@ -73,9 +73,11 @@ struct ForkResult {
   std::vector<int> old_to_new;           ///< #N_input new id of each node, -1 if removed
 };
 
-/// Collapses end forks: a junction whose branches are all end branches but one (the stem),
-/// at least two of them, becomes an end node itself when its end branches are either all
-/// bumps on a blob (`max_reach_ratio`) or all digits of a limb (`max_digit_ratio`).
+/// Collapses end forks: a junction j with a branch (the stem) beyond which, away from it,
+/// the graph is a tree with at least two end nodes becomes an end node itself when that tree
+/// is either only end branches at j that stay within `max_reach_ratio` × j's radius (bumps
+/// on a blob), or no deeper than `max_digit_ratio` × the stem's length (digits of a limb; the
+/// tree may hang from several junctions a hair apart, as fingers the skeletonizer split).
 ///
 /// Why: contraction leaves a round blob at the end of a part (a head dome) as two or three
 /// spurs of about the blob's radius, and a hand or foot as one end node on one side and as a
