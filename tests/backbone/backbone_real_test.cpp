@@ -124,6 +124,42 @@ TEST_CASE("armadillos: hands, feet and ears paired although one foot and the han
   }
 }
 
+// A plush toy standing (or sitting) along y with arms out along x: per side, the ear, the
+// hand and the foot are the widest points within bands of the height, written down per model
+// (fractions of the bounding box's height from the bottom).
+struct Bands {
+  double ear_from, hand_from, hand_to, foot_to;
+};
+
+std::vector<Label> plush_labels(const SurfaceMesh& m, const Bands& b) {
+  const double lo = m.V.col(1).minCoeff(), h = m.V.col(1).maxCoeff() - lo;
+  auto widest = [&](bool left, double from, double to) {
+    return region(m, [=](const Vec3& p) {
+      const double t = (p(1) - lo) / h;
+      return t >= from && t <= to ? (left ? p(0) : -p(0)) : -1e300;
+    });
+  };
+  return {{"left ear", widest(true, b.ear_from, 1.0)},      {"right ear", widest(false, b.ear_from, 1.0)},
+          {"left hand", widest(true, b.hand_from, b.hand_to)}, {"right hand", widest(false, b.hand_from, b.hand_to)},
+          {"left foot", widest(true, 0.0, b.foot_to)},       {"right foot", widest(false, 0.0, b.foot_to)}};
+}
+
+TEST_CASE("plush toys: ears, hands and feet paired", "[backbone][real][slow]") {
+  // Their plane labels fail by a little (docs/backbone.md: one or two pairs 5.7-6.4% of the
+  // diagonal from the fitted plane's mirror, the skeleton placing the two end nodes of a pair
+  // differently on their parts), so the parts are labelled by rules instead. The bear sits:
+  // its feet stick out sideways above the bottom of its body (the outer parts of its feet
+  // span 6-25% of its height, of its arms 48-65%). Cheburashka's round ears reach down to 64%
+  // of its height, the outer parts of its hands span 22-45%.
+  const std::set<std::set<std::string>> expected = {
+      {"left ear", "right ear"}, {"left hand", "right hand"}, {"left foot", "right foot"}};
+  for (const auto& [file, bands] : std::vector<std::pair<std::string, Bands>>{
+           {"meshes/cgal/bear.off", {0.7, 0.3, 0.65, 0.3}}, {"meshes/hsis_rigged/cheburashka.obj", {0.65, 0.25, 0.55, 0.2}}}) {
+    const SurfaceMesh mesh = read_mesh(shared_data(file));
+    check_pairs(file, plush_labels(mesh, bands), bounding_box_diagonal(mesh.V), expected);
+  }
+}
+
 TEST_CASE("quadrupeds: front legs and hind legs paired, head and tail unpaired", "[backbone][real][slow]") {
   const std::set<std::set<std::string>> expected = {{"left front foot", "right front foot"},
                                                      {"left hind foot", "right hind foot"}};
