@@ -104,6 +104,10 @@ int untangle(const MatX3d& V0, MatX3d& V, const MatX3i& F, const std::vector<std
         frontier.swap(next);
       }
       for (int v = 0; v < V.rows(); ++v) {
+        if (ring[v] >= width) {  // outside the band: exactly as before the phase
+          V.row(v) = start.row(v);
+          continue;
+        }
         const double alpha = static_cast<double>(ring[v]) / width;
         V.row(v) = from.row(v) + alpha * (start.row(v) - from.row(v));
       }
