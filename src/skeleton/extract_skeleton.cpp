@@ -114,6 +114,12 @@ SkeletonExtractionResult extract_skeleton(const SurfaceMesh& mesh,
                                           const std::string& name) {
   Stopwatch total;
   SkeletonExtractionResult result;
+  // Options of the steps after the contraction are checked before it, so that a typo does
+  // not cost a contraction first (the steps check them again).
+  if (!(options.prune.min_branch_length >= 0.0) || options.prune.min_end_nodes < 2 ||
+      !(options.forks.max_reach_ratio >= 0.0) || !(options.forks.max_digit_ratio >= 0.0) ||
+      options.forks.min_end_nodes < 2)
+    throw InvalidInput("extract_skeleton: prune and fork options must be >= 0, their min_end_nodes >= 2");
 
   Stopwatch clock;
   report_progress(options.progress, "check", 0.0);

@@ -34,6 +34,10 @@ expect 1 "missing file" -- "$tool" "$work/does-not-exist.off" -o "$work/s.obj"
 expect 1 "open mesh, holes too big" -- "$tool" "$data/meshes/hsis_rigged/cylinder.obj" -o "$work/s.obj" --max-hole 0.01
 expect 1 "several components" -- "$tool" "$data/meshes/hsis_rigged/wolf_clean.obj" -o "$work/s.obj"
 grep -q "largest-component" "$work/err.txt" || { echo "FAIL several components: message does not name --largest-component"; fails=$((fails+1)); }
+expect 1 "negative fork option" -- "$tool" "$data/meshes/cgal/cactus.off" -o "$work/s.obj" --fork-reach -1
+if ! grep -q "fork options" "$work/err.txt" || grep -q "skeleton\.\.\." "$work/err.txt"; then
+  echo "FAIL negative fork option: not refused before the contraction"; sed 's/^/  | /' "$work/err.txt" | head -5; fails=$((fails+1))
+fi
 
 # --- the input is never overwritten
 cp "$data/meshes/cgal/cactus.off" "$work/in.obj.off"
