@@ -128,20 +128,27 @@ TEST_CASE("armadillos: hands, feet and ears paired although one foot and the han
 // hand and the foot are the widest points within bands of the height, written down per model
 // (fractions of the bounding box's height from the bottom).
 struct Bands {
-  double ear_from, hand_from, hand_to, foot_to;
+  double ear_from, hand_from, hand_to, foot_to;  ///< ear_from > 1: no ears
+  int up = 1;                                    ///< the height axis; x is lateral
 };
 
 std::vector<Label> plush_labels(const SurfaceMesh& m, const Bands& b) {
-  const double lo = m.V.col(1).minCoeff(), h = m.V.col(1).maxCoeff() - lo;
+  const int up = b.up;
+  const double lo = m.V.col(up).minCoeff(), h = m.V.col(up).maxCoeff() - lo;
   auto widest = [&](bool left, double from, double to) {
     return region(m, [=](const Vec3& p) {
-      const double t = (p(1) - lo) / h;
+      const double t = (p(up) - lo) / h;
       return t >= from && t <= to ? (left ? p(0) : -p(0)) : -1e300;
     });
   };
-  return {{"left ear", widest(true, b.ear_from, 1.0)},      {"right ear", widest(false, b.ear_from, 1.0)},
-          {"left hand", widest(true, b.hand_from, b.hand_to)}, {"right hand", widest(false, b.hand_from, b.hand_to)},
-          {"left foot", widest(true, 0.0, b.foot_to)},       {"right foot", widest(false, 0.0, b.foot_to)}};
+  std::vector<Label> labels = {
+      {"left hand", widest(true, b.hand_from, b.hand_to)}, {"right hand", widest(false, b.hand_from, b.hand_to)},
+      {"left foot", widest(true, 0.0, b.foot_to)},        {"right foot", widest(false, 0.0, b.foot_to)}};
+  if (b.ear_from <= 1.0) {
+    labels.push_back({"left ear", widest(true, b.ear_from, 1.0)});
+    labels.push_back({"right ear", widest(false, b.ear_from, 1.0)});
+  }
+  return labels;
 }
 
 TEST_CASE("plush toys: ears, hands and feet paired", "[backbone][real][slow]") {
@@ -158,6 +165,18 @@ TEST_CASE("plush toys: ears, hands and feet paired", "[backbone][real][slow]") {
     const SurfaceMesh mesh = read_mesh(shared_data(file));
     check_pairs(file, plush_labels(mesh, bands), bounding_box_diagonal(mesh.V), expected);
   }
+}
+
+TEST_CASE("CGAL man: hands with hands and feet with feet although the arms hang down", "[backbone][real][slow]") {
+  // Standing along z with the arms hanging beside the hips, so that the widest point of the +x
+  // side is a foot, not the hand (the rule of the other humans): the hands are the widest
+  // points of each side between 35% and 55% of the height (they hang at 43-49%), the feet
+  // those below 10%.
+  const SurfaceMesh mesh = read_mesh(shared_data("meshes/cgal/man.off"));
+  Bands b{2.0, 0.35, 0.55, 0.1};
+  b.up = 2;
+  check_pairs("meshes/cgal/man.off", plush_labels(mesh, b), bounding_box_diagonal(mesh.V),
+              {{"left hand", "right hand"}, {"left foot", "right foot"}});
 }
 
 TEST_CASE("quadrupeds: front legs and hind legs paired, head and tail unpaired", "[backbone][real][slow]") {
