@@ -44,13 +44,14 @@ std::vector<Label> human_labels(const SurfaceMesh& m, int up, int lateral) {
           {"right foot", region(m, [=](const Vec3& p) { return p(lateral) < c ? -p(up) : -1e300; })}};
 }
 
-// A quadruped standing on z, body along `axis` (head towards +axis), legs spread along x.
-std::vector<Label> quadruped_labels(const SurfaceMesh& m, int axis) {
-  const double cx = 0.5 * (m.V.col(0).minCoeff() + m.V.col(0).maxCoeff());
+// A quadruped standing along `up` (default z), body along `axis` (head towards +axis), legs
+// spread along `lateral` (default x).
+std::vector<Label> quadruped_labels(const SurfaceMesh& m, int axis, int up = 2, int lateral = 0) {
+  const double cx = 0.5 * (m.V.col(lateral).minCoeff() + m.V.col(lateral).maxCoeff());
   const double ca = 0.5 * (m.V.col(axis).minCoeff() + m.V.col(axis).maxCoeff());
   auto foot = [&](bool left, bool front) {
     return region(m, [=](const Vec3& p) {
-      return ((p(0) > cx) == left && (p(axis) > ca) == front) ? -p(2) : -1e300;
+      return ((p(lateral) > cx) == left && (p(axis) > ca) == front) ? -p(up) : -1e300;
     });
   };
   return {{"head", region(m, [=](const Vec3& p) { return p(axis); })},
@@ -186,6 +187,12 @@ TEST_CASE("quadrupeds: front legs and hind legs paired, head and tail unpaired",
            {"meshes/tosca_5k/cat0.off", 1}, {"meshes/tosca_5k/dog0.off", 1}}) {
     const SurfaceMesh mesh = read_mesh(shared_data(file));
     check_pairs(file, quadruped_labels(mesh, axis), bounding_box_diagonal(mesh.V), expected);
+  }
+  // Posed, standing along y with the body along x and the legs spread along z (the libigl
+  // horse's head is towards -x: front and hind swap names, the pairs do not).
+  for (const std::string file : {"meshes/cgal/diplodocus.off", "meshes/libigl/horse_quad.obj"}) {
+    const SurfaceMesh mesh = read_mesh(shared_data(file));
+    check_pairs(file, quadruped_labels(mesh, 0, 1, 2), bounding_box_diagonal(mesh.V), expected);
   }
 }
 
