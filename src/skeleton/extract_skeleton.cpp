@@ -115,11 +115,9 @@ SkeletonExtractionResult extract_skeleton(const SurfaceMesh& mesh,
   Stopwatch total;
   SkeletonExtractionResult result;
   // Options of the steps after the contraction are checked before it, so that a typo does
-  // not cost a contraction first (the steps check them again).
-  if (!(options.prune.min_branch_length >= 0.0) || options.prune.min_end_nodes < 2 ||
-      !(options.forks.max_reach_ratio >= 0.0) || !(options.forks.max_digit_ratio >= 0.0) ||
-      options.forks.min_end_nodes < 2)
-    throw InvalidInput("extract_skeleton: prune and fork options must be >= 0, their min_end_nodes >= 2");
+  // not cost a contraction first.
+  check_prune_options(options.prune);
+  check_fork_options(options.forks);
 
   Stopwatch clock;
   report_progress(options.progress, "check", 0.0);

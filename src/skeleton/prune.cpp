@@ -123,12 +123,22 @@ struct WorkGraph {
 
 }  // namespace
 
-PruneResult prune_short_branches(SkeletonGraph& g, const PruneOptions& options) {
-  check_skeleton_graph(g);
+void check_prune_options(const PruneOptions& options) {
   if (!(options.min_branch_length >= 0.0))
     throw InvalidInput("prune_short_branches: min_branch_length must be >= 0");
   if (options.min_end_nodes < 2)
     throw InvalidInput("prune_short_branches: min_end_nodes must be >= 2");
+}
+
+void check_fork_options(const ForkOptions& options) {
+  if (!(options.max_reach_ratio >= 0.0) || !(options.max_digit_ratio >= 0.0))
+    throw InvalidInput("collapse_end_forks: max_reach_ratio and max_digit_ratio must be >= 0");
+  if (options.min_end_nodes < 2) throw InvalidInput("collapse_end_forks: min_end_nodes must be >= 2");
+}
+
+PruneResult prune_short_branches(SkeletonGraph& g, const PruneOptions& options) {
+  check_skeleton_graph(g);
+  check_prune_options(options);
 
   WorkGraph w(g);
   PruneResult r;
@@ -168,9 +178,7 @@ PruneResult prune_short_branches(SkeletonGraph& g, const PruneOptions& options) 
 
 ForkResult collapse_end_forks(SkeletonGraph& g, const MatX3d& sample_positions, const ForkOptions& options) {
   check_skeleton_graph(g);
-  if (!(options.max_reach_ratio >= 0.0) || !(options.max_digit_ratio >= 0.0))
-    throw InvalidInput("collapse_end_forks: max_reach_ratio and max_digit_ratio must be >= 0");
-  if (options.min_end_nodes < 2) throw InvalidInput("collapse_end_forks: min_end_nodes must be >= 2");
+  check_fork_options(options);
   const int n = g.num_nodes();
   ForkResult r;
   r.old_to_new.resize(static_cast<std::size_t>(n));

@@ -325,13 +325,9 @@ TEST_CASE("survey: pairs against the fitted mirror plane on every animal and hum
   // Prints, per model, the fitted plane's error and each pair's distance from the plane's
   // mirror (% of the diagonal). The plane is a valid label only where the rest pose is
   // symmetric (plane error below ~1.5%); docs/backbone.md lists the measured failures.
-  for (const std::string file :
-       {"meshes/cgal/armadillo.off", "meshes/cgal/bear.off", "meshes/cgal/bull.off", "meshes/cgal/camel.off",
-        "meshes/cgal/cow.off", "meshes/cgal/dino.off", "meshes/cgal/diplodocus.off", "meshes/cgal/elephant.off",
-        "meshes/cgal/elk.off", "meshes/cgal/homer.off", "meshes/cgal/man.off", "meshes/cgal/triceratops.off",
-        "meshes/common3d/horse.ply", "meshes/common3d/spot.obj", "meshes/hsis_rigged/wolf_clean.obj",
-        "meshes/hsis_rigged/cow_clean.obj", "meshes/hsis_rigged/cheburashka.obj", "meshes/libigl/elephant.obj",
-        "meshes/libigl/camel_b.obj", "meshes/libigl/horse_quad.obj", "meshes/libigl/armadillo.obj"}) {
+  std::vector<std::string> files = skelsym::test::animal_meshes();
+  files.push_back("meshes/cgal/homer.off");
+  for (const std::string& file : files) {
     const SurfaceMesh mesh = read_mesh(shared_data(file));
     const MirrorPlane plane = fit_mirror_plane(mesh);
     SkeletonExtractionOptions so;

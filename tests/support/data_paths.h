@@ -5,12 +5,28 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <vector>
 
 namespace skelsym::test {
 
 /// Path of a file under ../shared/data (the public meshes, silhouettes and clouds).
 inline std::string shared_data(const std::string& relative) {
   return std::string(SKELSYM_SHARED_DATA_DIR) + "/" + relative;
+}
+
+/// The human and animal meshes of ../shared/data that tests and surveys go through one by one,
+/// apart from homer (tested on its own, more strictly), KIDS 0001 (open, no symmetric rest
+/// pose) and the TOSCA sets (tested against their ground truth). Paths relative to it.
+inline const std::vector<std::string>& animal_meshes() {
+  static const std::vector<std::string> files = {
+      "meshes/cgal/armadillo.off",       "meshes/cgal/bear.off",           "meshes/cgal/bull.off",
+      "meshes/cgal/camel.off",           "meshes/cgal/cow.off",            "meshes/cgal/dino.off",
+      "meshes/cgal/diplodocus.off",      "meshes/cgal/elephant.off",       "meshes/cgal/elk.off",
+      "meshes/cgal/man.off",             "meshes/cgal/triceratops.off",    "meshes/common3d/horse.ply",
+      "meshes/common3d/spot.obj",        "meshes/hsis_rigged/wolf_clean.obj", "meshes/hsis_rigged/cow_clean.obj",
+      "meshes/hsis_rigged/cheburashka.obj", "meshes/libigl/elephant.obj", "meshes/libigl/camel_b.obj",
+      "meshes/libigl/horse_quad.obj",    "meshes/libigl/armadillo.obj"};
+  return files;
 }
 
 /// Path of a file under the repository's data/ folder.

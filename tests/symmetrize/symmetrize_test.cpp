@@ -4,6 +4,8 @@
 
 #include <cmath>
 #include <set>
+#include <string>
+#include <vector>
 
 #include "skelsym/backbone/backbone.h"
 #include "skelsym/core/exceptions.h"
@@ -97,13 +99,9 @@ TEST_CASE("the other human and animal meshes stay valid where the input was and 
   // wrong (a toe paired with the tail); with the end forks collapsed (docs/skeleton.md) they
   // have none. KIDS 0001 (open, 60k vertices) kept 93 while the fallback was a hard copy of a
   // growing region; blended in, none.
-  for (const char* file :
-       {"meshes/cgal/man.off", "meshes/cgal/camel.off", "meshes/cgal/cow.off", "meshes/cgal/dino.off",
-        "meshes/cgal/triceratops.off", "meshes/cgal/elk.off", "meshes/cgal/bear.off", "meshes/cgal/bull.off",
-        "meshes/cgal/diplodocus.off", "meshes/cgal/elephant.off", "meshes/common3d/spot.obj", "meshes/common3d/horse.ply",
-        "meshes/hsis_rigged/wolf_clean.obj", "meshes/hsis_rigged/cow_clean.obj", "meshes/hsis_rigged/cheburashka.obj",
-        "meshes/libigl/elephant.obj", "meshes/libigl/camel_b.obj", "meshes/libigl/horse_quad.obj",
-        "meshes/cgal/armadillo.off", "meshes/libigl/armadillo.obj", "meshes/kids/0001.isometry.1.off"}) {
+  std::vector<std::string> files = animal_meshes();
+  files.push_back("meshes/kids/0001.isometry.1.off");
+  for (const std::string& file : files) {
     INFO(file);
     const SurfaceMesh mesh = read_mesh(shared_data(file));
     SkeletonExtractionOptions so;

@@ -35,7 +35,7 @@ expect 1 "open mesh, holes too big" -- "$tool" "$data/meshes/hsis_rigged/cylinde
 expect 1 "several components" -- "$tool" "$data/meshes/hsis_rigged/wolf_clean.obj" -o "$work/s.obj"
 grep -q "largest-component" "$work/err.txt" || { echo "FAIL several components: message does not name --largest-component"; fails=$((fails+1)); }
 expect 1 "negative fork option" -- "$tool" "$data/meshes/cgal/cactus.off" -o "$work/s.obj" --fork-reach -1
-if ! grep -q "fork options" "$work/err.txt" || grep -q "skeleton\.\.\." "$work/err.txt"; then
+if ! grep -q "max_reach_ratio" "$work/err.txt" || grep -q "skeleton\.\.\." "$work/err.txt"; then
   echo "FAIL negative fork option: not refused before the contraction"; sed 's/^/  | /' "$work/err.txt" | head -5; fails=$((fails+1))
 fi
 

@@ -36,6 +36,10 @@ struct PruneResult {
   std::vector<int> old_to_new;           ///< #N_input new id of each node, -1 if removed
 };
 
+/// \throw InvalidInput if `options` is out of range (negative `min_branch_length`,
+///        `min_end_nodes` < 2); what `prune_short_branches` checks first.
+void check_prune_options(const PruneOptions& options);
+
 /// Removes short terminal branches, shortest first (ties: smaller end-node id), recomputing
 /// the key graph after every removal, because a removal can turn a junction into a degree-2
 /// node and so lengthen its neighbouring branches.
@@ -72,6 +76,10 @@ struct ForkResult {
   std::vector<int> removed_nodes;        ///< ascending
   std::vector<int> old_to_new;           ///< #N_input new id of each node, -1 if removed
 };
+
+/// \throw InvalidInput if `options` is out of range (a negative ratio, `min_end_nodes` < 2);
+///        what `collapse_end_forks` checks first.
+void check_fork_options(const ForkOptions& options);
 
 /// Collapses end forks: a junction j with a branch (the stem) beyond which, away from it,
 /// the graph is a tree with at least two end nodes becomes an end node itself when that tree
