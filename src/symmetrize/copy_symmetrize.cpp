@@ -1,6 +1,7 @@
 // Symmetrization by copying limbs (docs/symmetrize.md, "Copy mode"). All CGAL of copy mode
 // (hole filling, corefinement) lives in this TU.
 #include "skelsym/symmetrize/copy_symmetrize.h"
+#include "skelsym/symmetrize/unused_segments.h"
 
 #include <algorithm>
 #include <array>
@@ -8,6 +9,7 @@
 #include <cstdio>
 #include <iterator>
 #include <limits>
+#include <memory>
 #include <numeric>
 #include <queue>
 #include <sstream>
@@ -29,7 +31,10 @@
 #include "skelsym/core/stopwatch.h"
 #include "skelsym/skeleton/key_graph.h"
 #include "skelsym/skeleton/skeleton_paths.h"
+#include "skelsym/skeleton/bones.h"
+#include "skelsym/symmetrize/skeleton_mirror.h"
 #include "skelsym/symmetrize/skinning.h"
+#include "skelsym/symmetrize/symmetrize.h"
 #include "../detail/point_tree.h"
 
 namespace skelsym {
@@ -455,6 +460,30 @@ int fill_holes(Mesh& m) {
   return static_cast<int>(borders.size());
 }
 
+// The surface of `w` without the faces of `region`, each hole capped (nullptr: all of it, as
+// it is). Returns why that failed, or "".
+std::string cut_and_cap(const Work& w, const std::vector<char>* region, Mesh& mb) {
+  std::vector<Tri> body;
+  for (std::size_t f = 0; f < w.F.size(); ++f)
+    if (region == nullptr || !(*region)[f]) body.push_back(w.F[f]);
+  if (!to_cgal(w.V, body, mb)) return "the body cannot be loaded";
+  if (region == nullptr) return "";
+  fill_holes(mb);
+  // A faired patch may bulge into a neighbouring limb (a leg's hole next to the other leg):
+  // then a flat one.
+  if (PMP::does_self_intersect(mb)) {
+    to_cgal(w.V, body, mb);
+    std::vector<Mesh::Halfedge_index> borders;
+    PMP::extract_boundary_cycles(mb, std::back_inserter(borders));
+    for (const auto h : borders) {
+      std::vector<Mesh::Face_index> nf;
+      PMP::triangulate_hole(mb, h, std::back_inserter(nf));
+    }
+    if (PMP::does_self_intersect(mb)) return "the capped body intersects itself";
+  }
+  return "";
+}
+
 int components(Mesh& m) {
   auto fcc = m.add_property_map<Mesh::Face_index, std::size_t>("f:cc_tmp").first;
   const std::size_t n = PMP::connected_components(m, fcc);
@@ -505,43 +534,43 @@ SkeletonGraph with_radius(const SkeletonGraph& g, const MatX3d& V, const std::ve
   return out;
 }
 
-}  // namespace
-
-CopySource parse_copy_source(const std::string& name) {
-  if (name == "left") return CopySource::Left;
-  if (name == "right") return CopySource::Right;
-  if (name == "auto") return CopySource::Auto;
-  throw InvalidInput("copy source must be left, right or auto, not '" + name + "'");
-}
-
-CopyResult copy_symmetrize(const SurfaceMesh& mesh, const SkeletonGraph& skeleton_in, const std::vector<int>& backbone,
-                           const std::vector<EndNodePair>& pairs, const CopyOptions& opt) {
-  Stopwatch total, clock;
-  detail::check_symmetrize_inputs(mesh, skeleton_in, "copy_symmetrize");
-  if (!(opt.body_radius_factor > 1.0) || !(opt.cap_depth_radii > 0) || !(opt.min_lateral_fraction >= 0) ||
-      !(opt.free_tip_radii >= 0) || !(opt.auto_area_tolerance >= 0))
-    throw InvalidInput("copy_symmetrize: body_radius_factor must be > 1, cap_depth_radii > 0, the other "
-                       "fractions >= 0");
-
-  CopyResult r;
-  report_progress(opt.progress, "copy", 0);
-  r.correspondence = match_skeleton_sides(skeleton_in, backbone, pairs, opt.correspondence);
-  const SkeletonCorrespondence& c = r.correspondence;
-  r.warnings = c.warnings;
-  const std::vector<int> vertex_node = vertex_nodes(skeleton_in, mesh.V);
-  const SkeletonGraph g = with_radius(skeleton_in, mesh.V, vertex_node);
-  const KeyGraph kg = key_graph(g);
-  const auto adj = adjacency_lists(g);
-  const HangingSubtrees hs = hanging_subtrees(g, backbone);
-  // Mirror-plane normals: per pair, its left-right direction (the vector between the points
-  // at 20% of its two branches, as in skeleton_mirror.h) made perpendicular to the backbone
-  // tangent at its joins; a node of P takes the normal of the pair joining nearest to it
-  // along P. Unlike SkeletonMirror's frames transported along P, this does not turn with a
-  // backbone that bends into a limb (as when P runs through the lone arm of a figure whose
-  // other arm is missing, measured: docs/symmetrize.md).
-  std::vector<double> arc(backbone.size(), 0.0);
-  for (std::size_t i = 1; i < backbone.size(); ++i) arc[i] = arc[i - 1] + edge_length(g, backbone[i - 1], backbone[i]);
+// Mirror-plane normals along P. Per pair, its left-right direction (the vector between the
+// two limbs' cut nodes) made perpendicular to the backbone tangent at its joins; a node of P
+// takes the normal of the pair joining nearest to it along P. Unlike SkeletonMirror's frames
+// transported along P, this does not turn with a backbone that bends into a limb (as when P
+// runs through the lone arm of a figure whose other arm is missing, measured:
+// docs/symmetrize.md).
+struct PlaneNormals {
+  std::vector<double> arc;                            // arc length along P per position
   std::vector<std::pair<double, Vec3>> pair_normals;  // (arc position, normal)
+  std::vector<int> path_position;                     // #N position on P, -1 off P
+  std::vector<Vec3> pair_points;                      // per pair normal: a point on its plane
+  // Signed distance of p from the plane of the pair nearest to `node` along P, through the
+  // midpoint of that pair's cut nodes (where its limbs leave the body): a joining node can lie
+  // off the plane where P bends into a limb.
+  [[nodiscard]] double side(int node, const Vec3& p) const {
+    const std::size_t k = nearest(node);
+    return (p - pair_points[k]).dot(pair_normals[k].second);
+  }
+  [[nodiscard]] std::size_t nearest(int node) const {
+    const double a = arc[static_cast<std::size_t>(path_position[node])];
+    std::size_t best = 0;
+    for (std::size_t k = 1; k < pair_normals.size(); ++k)
+      if (std::abs(pair_normals[k].first - a) < std::abs(pair_normals[best].first - a)) best = k;
+    return best;
+  }
+  [[nodiscard]] Vec3 at(int node) const { return pair_normals[nearest(node)].second; }
+};
+
+PlaneNormals plane_normals(const SkeletonGraph& g, const std::vector<std::vector<int>>& adj, const KeyGraph& kg,
+                           const HangingSubtrees& hs, const SkeletonCorrespondence& c,
+                           const std::vector<int>& backbone, const CopyOptions& opt, const std::string& who) {
+  PlaneNormals out;
+  out.path_position = hs.path_position;
+  std::vector<double>& arc = out.arc;
+  std::vector<std::pair<double, Vec3>>& pair_normals = out.pair_normals;
+  arc.assign(backbone.size(), 0.0);
+  for (std::size_t i = 1; i < backbone.size(); ++i) arc[i] = arc[i - 1] + edge_length(g, backbone[i - 1], backbone[i]);
   for (std::size_t k = 0; k < c.pairs.size(); ++k) {
     std::vector<int> A = shortest_path(g, c.joins[k][0], c.pairs[k].a_node);
     std::vector<int> B = shortest_path(g, c.joins[k][1], c.pairs[k].b_node);
@@ -572,15 +601,43 @@ CopyResult copy_symmetrize(const SurfaceMesh& mesh, const SkeletonGraph& skeleto
     const Vec3 vp = v - v.dot(t) * t;
     if (vp.norm() <= 1e-12) continue;
     pair_normals.push_back({0.5 * (arc[ia] + arc[ib]), oriented(vp.normalized())});
+    out.pair_points.push_back(la.cut >= 0 && lb.cut >= 0 ? Vec3(0.5 * (pos(g, la.cut) + pos(g, lb.cut)))
+                                                         : Vec3(0.5 * (point_at_ratio(g, A, 0.2) + point_at_ratio(g, B, 0.2))));
   }
-  if (pair_normals.empty()) throw InvalidInput("copy_symmetrize: no pair gives a left-right direction");
-  auto normal_at = [&](int node) {
-    const double a = arc[static_cast<std::size_t>(hs.path_position[node])];
-    std::size_t best = 0;
-    for (std::size_t k = 1; k < pair_normals.size(); ++k)
-      if (std::abs(pair_normals[k].first - a) < std::abs(pair_normals[best].first - a)) best = k;
-    return pair_normals[best].second;
-  };
+  if (pair_normals.empty()) throw InvalidInput(who + ": no pair gives a left-right direction");
+  return out;
+}
+
+}  // namespace
+
+CopySource parse_copy_source(const std::string& name) {
+  if (name == "left") return CopySource::Left;
+  if (name == "right") return CopySource::Right;
+  if (name == "auto") return CopySource::Auto;
+  throw InvalidInput("copy source must be left, right or auto, not '" + name + "'");
+}
+
+CopyResult copy_symmetrize(const SurfaceMesh& mesh, const SkeletonGraph& skeleton_in, const std::vector<int>& backbone,
+                           const std::vector<EndNodePair>& pairs, const CopyOptions& opt) {
+  Stopwatch total, clock;
+  detail::check_symmetrize_inputs(mesh, skeleton_in, "copy_symmetrize");
+  if (!(opt.body_radius_factor > 1.0) || !(opt.cap_depth_radii > 0) || !(opt.min_lateral_fraction >= 0) ||
+      !(opt.free_tip_radii >= 0) || !(opt.auto_area_tolerance >= 0))
+    throw InvalidInput("copy_symmetrize: body_radius_factor must be > 1, cap_depth_radii > 0, the other "
+                       "fractions >= 0");
+
+  CopyResult r;
+  report_progress(opt.progress, "copy", 0);
+  r.correspondence = match_skeleton_sides(skeleton_in, backbone, pairs, opt.correspondence);
+  const SkeletonCorrespondence& c = r.correspondence;
+  r.warnings = c.warnings;
+  const std::vector<int> vertex_node = vertex_nodes(skeleton_in, mesh.V);
+  const SkeletonGraph g = with_radius(skeleton_in, mesh.V, vertex_node);
+  const KeyGraph kg = key_graph(g);
+  const auto adj = adjacency_lists(g);
+  const HangingSubtrees hs = hanging_subtrees(g, backbone);
+  const PlaneNormals planes = plane_normals(g, adj, kg, hs, c, backbone, opt, "copy_symmetrize");
+  auto normal_at = [&](int node) { return planes.at(node); };
   r.seconds.correspondence = clock.seconds();
 
   // Limbs of the pairs; pairs whose branches end in the same limbs (fingers under one arm)
@@ -770,28 +827,10 @@ CopyResult copy_symmetrize(const SurfaceMesh& mesh, const SkeletonGraph& skeleto
     std::vector<int> piece_copy_of;
     mirrored_piece(w, region[src], R, PV, PF, piece_copy_of);
     // The body: the target limb cut away and capped.
-    std::vector<Tri> body;
-    for (std::size_t f = 0; f < w.F.size(); ++f)
-      if (j.synthesize || !region[1 - src][f]) body.push_back(w.F[f]);
     Mesh mb, mp, out;
     std::string failure;
     try {
-      if (!to_cgal(w.V, body, mb)) failure = "the body cannot be loaded";
-      if (failure.empty() && !j.synthesize) {
-        fill_holes(mb);
-        // A faired patch may bulge into a neighbouring limb (a leg's hole next to the other
-        // leg): then a flat one.
-        if (PMP::does_self_intersect(mb)) {
-          to_cgal(w.V, body, mb);
-          std::vector<Mesh::Halfedge_index> borders;
-          PMP::extract_boundary_cycles(mb, std::back_inserter(borders));
-          for (const auto h : borders) {
-            std::vector<Mesh::Face_index> nf;
-            PMP::triangulate_hole(mb, h, std::back_inserter(nf));
-          }
-          if (PMP::does_self_intersect(mb)) failure = "the capped body intersects itself";
-        }
-      }
+      failure = cut_and_cap(w, j.synthesize ? nullptr : &region[1 - src], mb);
       if (failure.empty() && (!to_cgal(PV, PF, mp) || PMP::does_self_intersect(mp)))
         failure = "the limb's surface patch intersects itself";
       // Close the copy: a cone into the body (the union hides it), at the chosen depth, then
@@ -862,6 +901,377 @@ CopyResult copy_symmetrize(const SurfaceMesh& mesh, const SkeletonGraph& skeleto
     }
   r.seconds.total = total.seconds();
   report_progress(opt.progress, "copy", 1);
+  return r;
+}
+
+}  // namespace skelsym
+
+// ---------------------------------------------------------------------------------------
+// Unused segments (unused_segments.h): the same limbs, planes and surgery as copy mode, so
+// that what average mode removes is what copy mode would double.
+
+namespace skelsym {
+
+UnusedSegmentResult remove_unused_segments(const SurfaceMesh& mesh, const SkeletonGraph& skeleton_in,
+                                           const std::vector<int>& backbone, const std::vector<EndNodePair>& pairs,
+                                           const UnusedSegmentOptions& uo) {
+  Stopwatch clock;
+  const std::string who = "remove_unused_segments";
+  detail::check_symmetrize_inputs(mesh, skeleton_in, who);
+  if (!(uo.body_radius_factor > 1.0) || !(uo.min_lateral_fraction >= 0) || !(uo.free_tip_radii >= 0) ||
+      !(uo.tangent_window_radii >= 0) || !(uo.min_lateral_root >= 0))
+    throw InvalidInput(who + ": body_radius_factor must be > 1, the other fractions >= 0");
+  CopyOptions opt;
+  opt.correspondence = uo.correspondence;
+  opt.body_radius_factor = uo.body_radius_factor;
+  opt.min_lateral_fraction = uo.min_lateral_fraction;
+  opt.free_tip_radii = uo.free_tip_radii;
+  opt.tangent_window_radii = uo.tangent_window_radii;
+
+  UnusedSegmentResult r;
+  const SkeletonCorrespondence c = match_skeleton_sides(skeleton_in, backbone, pairs, opt.correspondence);
+  const std::vector<int> vertex_node = vertex_nodes(skeleton_in, mesh.V);
+  const SkeletonGraph g = with_radius(skeleton_in, mesh.V, vertex_node);
+  const int nn = g.num_nodes();
+  const KeyGraph kg = key_graph(g);
+  const auto adj = adjacency_lists(g);
+  const HangingSubtrees hs = hanging_subtrees(g, backbone);
+  const PlaneNormals planes = plane_normals(g, adj, kg, hs, c, backbone, opt, who);
+  std::vector<char> paired(static_cast<std::size_t>(nn), 0);
+  for (const EndNodePair& p : pairs) {
+    if (p.a_node >= 0 && p.a_node < nn) paired[p.a_node] = 1;
+    if (p.b_node >= 0 && p.b_node < nn) paired[p.b_node] = 1;
+  }
+
+  struct Cut {
+    Limb limb;
+    bool on_limb = false;
+    int anchor = -1;  // the node just inside the cut (kept): cap vertices are assigned to it
+  };
+  std::vector<Cut> cuts;
+  std::vector<char> in_pair_limb(static_cast<std::size_t>(nn), 0), taken(static_cast<std::size_t>(nn), 0);
+  auto anchor_of = [](const Limb& L) {
+    const auto at = std::find(L.path.begin(), L.path.end(), L.cut);
+    return at == L.path.begin() ? L.path.front() : *(at - 1);
+  };
+
+  // Extra branches on a paired limb whose partner is a single branch (a claw on one arm).
+  for (std::size_t k = 0; k < c.pairs.size(); ++k) {
+    const std::vector<int> pa = shortest_path(g, c.joins[k][0], c.pairs[k].a_node);
+    const std::vector<int> pb = shortest_path(g, c.joins[k][1], c.pairs[k].b_node);
+    const bool shared = c.joins[k][0] == c.joins[k][1];
+    const Limb limb[2] = {make_limb(g, adj, kg, hs, c.joins[k][0], c.pairs[k].a_node, shared ? pb : std::vector<int>{}, opt),
+                          make_limb(g, adj, kg, hs, c.joins[k][1], c.pairs[k].b_node, shared ? pa : std::vector<int>{}, opt)};
+    for (int s = 0; s < 2; ++s)
+      if (limb[s].ok)
+        for (int n = 0; n < nn; ++n) in_pair_limb[n] |= limb[s].nodes[n];
+    for (int s = 0; s < 2; ++s) {
+      const Limb& A = limb[s];
+      const Limb& B = limb[1 - s];
+      if (!A.ok || !B.ok || B.end_nodes != 1 || A.end_nodes <= 1) continue;
+      for (int e = 0; e < nn; ++e) {
+        if (!A.nodes[e] || kg.degree[e] != 1 || paired[e] || taken[e]) continue;
+        // Its own branch: from the first junction met walking towards the limb's join.
+        const std::vector<int> in = shortest_path(g, e, A.join);
+        int j = -1;
+        for (std::size_t i = 1; i < in.size() && j < 0; ++i)
+          if (kg.degree[in[i]] >= 3) j = in[i];
+        if (j < 0 || hs.path_position[j] >= 0) continue;
+        Limb L = make_limb(g, adj, kg, hs, j, e, {}, opt);
+        if (!L.ok) {
+          r.warnings.push_back("unused branch to node " + std::to_string(e) + " kept: " + L.why);
+          continue;
+        }
+        bool clash = false;
+        for (int n = 0; n < nn && !clash; ++n) clash = L.nodes[n] && (paired[n] || taken[n]);
+        if (clash) continue;
+        for (int n = 0; n < nn; ++n) taken[n] |= L.nodes[n];
+        Cut cut;
+        cut.anchor = anchor_of(L);
+        cut.limb = std::move(L);
+        cut.on_limb = true;
+        cuts.push_back(std::move(cut));
+      }
+    }
+  }
+
+  // Lateral unpaired branches off the backbone's interior with nothing at their mirror image.
+  std::unique_ptr<detail::PointTree> vertex_tree;  // built when first needed
+  struct Lateral {
+    int end, join;
+    double side;  // signed distance of the tip from the local plane
+    bool along_backbone;
+  };
+  std::vector<Lateral> unpaired;
+  for (const int e : hs.end_nodes) {
+    const int join = hs.joining_node[e];
+    if (join < 0 || join == backbone.front() || join == backbone.back() || paired[e] || in_pair_limb[e]) continue;
+    unpaired.push_back({e, join, planes.side(join, pos(g, e)), false});
+  }
+  // P's own end branches (from an end of P to the first junction on it), as in copy mode: an
+  // end of P matches itself with affinity 1 (A.2), so the backbone search runs P through a
+  // lateral limb whose partner is missing (measured on generated figures with one arm or leg
+  // removed: docs/symmetrize.md). Removing it shortens P.
+  for (const bool front : {true, false}) {
+    if (backbone.size() < 3) break;
+    const int e = front ? backbone.front() : backbone.back();
+    if (kg.degree[e] != 1 || paired[e]) continue;
+    for (std::size_t i = 1; i + 1 < backbone.size(); ++i) {
+      const int n = backbone[front ? i : backbone.size() - 1 - i];
+      if (kg.degree[n] >= 3) {
+        unpaired.push_back({e, n, planes.side(n, pos(g, e)), true});
+        break;
+      }
+    }
+  }
+  // Each candidate's limb (beyond where it leaves the body) and whether it is lateral: its
+  // tip farther from the local plane than `min_lateral_fraction` × the limb's length.
+  std::vector<Limb> cand_limb(unpaired.size());
+  std::vector<char> lateral(unpaired.size(), 0);
+  for (std::size_t i = 0; i < unpaired.size(); ++i) {
+    const Lateral& u = unpaired[i];
+    cand_limb[i] = make_limb(g, adj, kg, hs, u.join, u.end, {}, opt, u.along_backbone);
+    const Limb& L = cand_limb[i];
+    bool clash = !L.ok;
+    for (int n = 0; n < nn && !clash; ++n) clash = L.nodes[n] && in_pair_limb[n];
+    lateral[i] = !clash && L.length > 0 && std::abs(u.side) >= opt.min_lateral_fraction * L.length &&
+                 std::abs(planes.side(u.join, pos(g, L.cut))) >= uo.min_lateral_root * g.radius[u.join];
+  }
+  // Confirmed on the torso's own plane: the pairs' plane tilts with posed limbs (TOSCA horse0,
+  // wolf0 and wolf1 had their noses and ears taken for lateral parts by it), so a candidate
+  // must be lateral across the centre plane that average mode itself uses, refined on the
+  // surface (SkeletonMirror::refine_centre_planes with average mode's defaults). Only
+  // computed when some candidate passed the first test.
+  std::vector<Vec3> surface_image(unpaired.size(), Vec3::Constant(std::numeric_limits<double>::quiet_NaN()));
+  if (std::find(lateral.begin(), lateral.end(), 1) != lateral.end() && uo.confirm_on_surface) {
+    const SymmetrizeOptions so;
+    const BoneSet bones = skeleton_bones(g, kg, g.normalization.length_from_unit(so.bone_tolerance));
+    const BoneWeights bw = bone_weights(mesh.V, mesh.F, g, bones, so.skinning);
+    // The candidates' own surface is left out of the fit: where P runs through a lone limb,
+    // that limb is skinned to centre bones and turned the plane towards itself (generated
+    // quadrupeds with a front leg removed: 0.5 → 0.04–0.2 of its length off the plane).
+    std::vector<int> fit_bone = bw.heaviest;
+    std::vector<char> candidate_node(static_cast<std::size_t>(nn), 0);
+    for (std::size_t i = 0; i < unpaired.size(); ++i)
+      if (lateral[i])
+        for (int n = 0; n < nn; ++n) candidate_node[n] |= cand_limb[i].nodes[n];
+    for (std::size_t v = 0; v < fit_bone.size(); ++v)
+      if (candidate_node[vertex_node[v]]) fit_bone[v] = -1;
+    SkeletonMirror mirror(g, c, bones);
+    mirror.refine_centre_planes(mesh.V, fit_bone, so.centre_plane_bins, so.centre_plane_rounds,
+                                so.centre_plane_max_turn_deg, so.centre_plane_root_fraction);
+    // Distance from the plane of a centre bone at the joining node: half the way to its image.
+    // The bone is on P and not in the limb (P may run through it).
+    auto off_plane = [&](int join, const Limb& L, const Vec3& x, Vec3* image_out = nullptr) {
+      for (const int b : bones.node_bones[join]) {
+        const Bone& bone = bones.bones[static_cast<std::size_t>(b)];
+        const int probe = bone_probe_node(bone);
+        if (hs.path_position[probe] < 0 || L.nodes[probe]) continue;
+        Vec3 image;
+        if (mirror.reflect(x, b, image)) {
+          if (image_out) *image_out = image;
+          return 0.5 * (x - image).norm();
+        }
+      }
+      return std::numeric_limits<double>::infinity();  // no centre bone: keep the first test
+    };
+    for (std::size_t i = 0; i < unpaired.size(); ++i) {
+      if (!lateral[i]) continue;
+      const Lateral& u = unpaired[i];
+      const Limb& L = cand_limb[i];
+      lateral[i] = off_plane(u.join, L, pos(g, u.end), &surface_image[i]) >= opt.min_lateral_fraction * L.length &&
+                   off_plane(u.join, L, pos(g, L.cut)) >= uo.min_lateral_root * g.radius[u.join];
+    }
+  }
+  for (std::size_t i = 0; i < unpaired.size(); ++i) {
+    const Lateral& u = unpaired[i];
+    if (taken[u.end]) continue;
+    Limb L = cand_limb[i];
+    if (!L.ok) {
+      r.warnings.push_back("unused branch to node " + std::to_string(u.end) + " kept: " + L.why);
+      continue;
+    }
+    if (!lateral[i]) continue;  // central (its own mirror image), or part of a paired limb
+    bool clash = false;
+    for (int n = 0; n < nn && !clash; ++n) clash = L.nodes[n] && taken[n];
+    if (clash) continue;
+    // A lateral unpaired branch on the other side at about the same place along P may be its
+    // partner, missed by the matching: removing either would lose a real part.
+    const double a = hs.path_arclength[static_cast<std::size_t>(hs.path_position[u.join])];
+    bool partner = false;
+    for (std::size_t k = 0; k < unpaired.size(); ++k) {
+      const Lateral& o = unpaired[k];
+      if (k == i || !lateral[k] || (o.side > 0) == (u.side > 0)) continue;
+      const double ao = hs.path_arclength[static_cast<std::size_t>(hs.path_position[o.join])];
+      partner |= std::abs(ao - a) <= 0.5 * L.length + g.radius[u.join];
+    }
+    // Occupied across either plane.
+    const Vec3 tip = pos(g, u.end);
+    bool occupied = false;
+    for (const Vec3& image : {Vec3(tip - 2.0 * planes.side(u.join, tip) * planes.at(u.join)), surface_image[i]}) {
+      if (!image.allFinite()) continue;
+      if (!vertex_tree) vertex_tree = std::make_unique<detail::PointTree>(mesh.V);
+      const int near = vertex_tree->nearest(image);
+      occupied |= near >= 0 && (mesh.V.row(near).transpose() - image).norm() < opt.free_tip_radii * L.radius;
+    }
+    if (partner || occupied) {
+      r.warnings.push_back("unused branch to node " + std::to_string(u.end) + " kept: " +
+                           (partner ? "an unpaired branch on the other side may be its partner"
+                                    : "its mirror image is occupied (an unmatched partner?)"));
+      continue;
+    }
+    if (u.along_backbone) {
+      // What stays of P must be a path of at least two nodes.
+      int left = 0;
+      for (const int n : backbone) left += !L.nodes[n] && !taken[n];
+      if (left < 2) continue;
+    }
+    for (int m = 0; m < nn; ++m) taken[m] |= L.nodes[m];
+    Cut cut;
+    cut.anchor = anchor_of(L);
+    cut.limb = std::move(L);
+    cuts.push_back(std::move(cut));
+  }
+
+  auto unchanged = [&] {
+    r.mesh = mesh;
+    r.skeleton = skeleton_in;
+    r.backbone = backbone;
+    r.pairs = pairs;
+    r.node_old_to_new.resize(static_cast<std::size_t>(nn));
+    std::iota(r.node_old_to_new.begin(), r.node_old_to_new.end(), 0);
+    r.vertex_map_old_to_new.resize(static_cast<std::size_t>(mesh.num_vertices()));
+    std::iota(r.vertex_map_old_to_new.begin(), r.vertex_map_old_to_new.end(), 0);
+    r.vertex_map_new_to_old = r.vertex_map_old_to_new;
+    r.seconds = clock.seconds();
+    return r;
+  };
+  if (cuts.empty()) return unchanged();
+
+  // Surgery, one branch at a time on the current surface.
+  Work w;
+  w.V = mesh.V;
+  for (int f = 0; f < mesh.num_faces(); ++f) w.F.push_back({mesh.F(f, 0), mesh.F(f, 1), mesh.F(f, 2)});
+  w.origin.resize(static_cast<std::size_t>(mesh.num_vertices()));
+  std::iota(w.origin.begin(), w.origin.end(), 0);
+  w.copy_of.assign(static_cast<std::size_t>(mesh.num_vertices()), -1);
+  bool closed_input = false;
+  int pieces = 0;
+  {
+    Mesh m0;
+    if (to_cgal(w.V, w.F, m0)) {
+      closed_input = CGAL::is_closed(m0);
+      pieces = components(m0);
+    }
+  }
+  std::vector<char> removed_node(static_cast<std::size_t>(nn), 0);
+  std::vector<int> anchors;
+  for (const Cut& cut : cuts) {
+    const Limb& L = cut.limb;
+    const std::string what = "unused branch to node " + std::to_string(L.end);
+    bool ok = false;
+    const std::vector<char> region = limb_faces(w, vertex_node, L, ok);
+    if (!ok) {
+      r.warnings.push_back(what + " kept: no clean surface patch");
+      continue;
+    }
+    Mesh mb;
+    std::string failure;
+    try {
+      failure = cut_and_cap(w, &region, mb);
+      if (failure.empty() && closed_input && !CGAL::is_closed(mb)) failure = "the capped surface is open";
+      if (failure.empty() && components(mb) != pieces) failure = "the cut splits the surface";
+    } catch (const std::exception& e) {
+      failure = std::string("CGAL: ") + e.what();
+    }
+    if (!failure.empty()) {
+      r.warnings.push_back(what + " kept: " + failure);
+      continue;
+    }
+    RemovedSegment rs;
+    rs.end_node = L.end, rs.cut_node = L.cut, rs.on_limb = cut.on_limb, rs.length = L.length;
+    rs.area = region_area(w, region);
+    PositionIndex index;
+    for (int v = 0; v < w.V.rows(); ++v) index.add(w.V.row(v).transpose(), {w.origin[v], -1});
+    index.finish();
+    const int kept_before = static_cast<int>(std::count_if(w.origin.begin(), w.origin.end(), [](int o) { return o >= 0; }));
+    w = from_cgal(mb, index);
+    const int kept_after = static_cast<int>(std::count_if(w.origin.begin(), w.origin.end(), [](int o) { return o >= 0; }));
+    rs.removed_vertices = kept_before - kept_after;
+    for (int n = 0; n < nn; ++n) removed_node[n] |= L.nodes[n];
+    anchors.push_back(cut.anchor);
+    r.removed.push_back(rs);
+  }
+
+  if (r.removed.empty()) return unchanged();
+  r.node_old_to_new.resize(static_cast<std::size_t>(nn));
+
+  if (mesh.has_uv() || mesh.has_normals() || mesh.has_vertex_colors() || mesh.has_face_colors() || !mesh.materials.empty())
+    r.warnings.push_back("unused segments removed: the surface was cut and capped, so its UVs, normals, colours "
+                         "and materials are dropped (--keep-unused keeps them)");
+  // The trimmed surface, kept vertices first in input order.
+  canonical_order(w);
+  const int nv = static_cast<int>(w.V.rows());
+  r.mesh.V = w.V;
+  r.mesh.F.resize(static_cast<long>(w.F.size()), 3);
+  for (std::size_t f = 0; f < w.F.size(); ++f) r.mesh.F.row(static_cast<long>(f)) << w.F[f][0], w.F[f][1], w.F[f][2];
+  r.vertex_map_old_to_new.assign(static_cast<std::size_t>(mesh.num_vertices()), -1);
+  for (int v = 0; v < nv; ++v)
+    if (w.origin[v] >= 0) r.vertex_map_old_to_new[w.origin[v]] = v;
+  r.vertex_map_new_to_old = w.origin;
+
+  // The trimmed skeleton: removed nodes dropped, the rest renumbered in order.
+  int m = 0;
+  for (int n = 0; n < nn; ++n) r.node_old_to_new[n] = removed_node[n] ? -1 : m++;
+  SkeletonGraph& s = r.skeleton;
+  s.dimension = skeleton_in.dimension;
+  s.normalization = skeleton_in.normalization;
+  s.positions.resize(m, 3);
+  if (skeleton_in.radius.size() == nn) s.radius.resize(m);
+  if (skeleton_in.sdf.size() == nn) s.sdf.resize(m);
+  for (int n = 0; n < nn; ++n) {
+    const int t = r.node_old_to_new[n];
+    if (t < 0) continue;
+    s.positions.row(t) = skeleton_in.positions.row(n);
+    if (s.radius.size()) s.radius[t] = skeleton_in.radius[n];
+    if (s.sdf.size()) s.sdf[t] = skeleton_in.sdf[n];
+  }
+  for (const auto& e : skeleton_in.edges) {
+    const int a = r.node_old_to_new[e[0]], b = r.node_old_to_new[e[1]];
+    if (a >= 0 && b >= 0) s.edges.push_back({std::min(a, b), std::max(a, b)});
+  }
+  if (skeleton_in.has_samples()) {
+    // Every output vertex to one node: its input node where that was kept, else (a cap vertex,
+    // or a vertex at the cut whose node went) the nearest cut's anchor.
+    s.samples.assign(static_cast<std::size_t>(m), {});
+    for (int v = 0; v < nv; ++v) {
+      int node = w.origin[v] >= 0 ? r.node_old_to_new[vertex_node[w.origin[v]]] : -1;
+      if (node < 0) {
+        double best = std::numeric_limits<double>::infinity();
+        for (const int a : anchors) {
+          const double d = (w.V.row(v) - g.positions.row(a)).squaredNorm();
+          if (d < best) best = d, node = r.node_old_to_new[a];
+        }
+      }
+      s.samples[static_cast<std::size_t>(node)].push_back(v);
+    }
+  }
+  // P loses the end branches that were removed (a contiguous piece at either end).
+  for (const int n : backbone)
+    if (r.node_old_to_new[n] >= 0) r.backbone.push_back(r.node_old_to_new[n]);
+  const auto trimmed_adj = adjacency_lists(s);
+  for (std::size_t i = 1; i < r.backbone.size(); ++i) {
+    const auto& nb = trimmed_adj[r.backbone[i - 1]];
+    if (std::find(nb.begin(), nb.end(), r.backbone[i]) == nb.end())
+      throw SolverError(who + ": the backbone lost an interior piece");
+  }
+  for (EndNodePair p : pairs) {
+    p.a_node = r.node_old_to_new[p.a_node];
+    p.b_node = r.node_old_to_new[p.b_node];
+    if (p.a_node < 0 || p.b_node < 0) throw SolverError(who + ": a removed segment held a pair");
+    r.pairs.push_back(p);
+  }
+  r.seconds = clock.seconds();
   return r;
 }
 

@@ -328,6 +328,22 @@ SymmetrizeResult symmetrize(const SurfaceMesh& mesh, const SkeletonGraph& skelet
   detail::check_symmetrize_inputs(mesh, skeleton, "symmetrize");
   if (opt.neighbours < 1 || opt.thickness_bins < 1 || opt.bone_tolerance < 0)
     throw InvalidInput("symmetrize: neighbours and thickness_bins must be >= 1, bone_tolerance >= 0");
+  if (opt.remove_unused) {
+    // Remove first, then average the trimmed shape (ids from here on are the trimmed ones).
+    Stopwatch unused_clock;
+    UnusedSegmentOptions uo = opt.unused;
+    uo.correspondence = opt.correspondence;
+    UnusedSegmentResult u = remove_unused_segments(mesh, skeleton, backbone, pairs, uo);
+    SymmetrizeOptions inner = opt;
+    inner.remove_unused = false;
+    SymmetrizeResult r = u.removed.empty() ? symmetrize(mesh, skeleton, backbone, pairs, inner)
+                                           : symmetrize(u.mesh, u.skeleton, u.backbone, u.pairs, inner);
+    r.warnings.insert(r.warnings.begin(), u.warnings.begin(), u.warnings.end());
+    r.unused = std::move(u);
+    r.seconds.total = unused_clock.seconds();
+    r.seconds.unused = r.unused.seconds;
+    return r;
+  }
   SymmetrizeResult r;
   const MatX3d& V0 = mesh.V;
   const MatX3i& F = mesh.F;

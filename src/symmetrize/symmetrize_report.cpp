@@ -68,13 +68,16 @@ void write_symmetrize_report(const std::string& path, const SymmetrizeResult& r,
                              const SymmetrizeOptions& options, const SymmetrizeReportInfo& info,
                              const ExtrinsicResult* extrinsic) {
   const SkeletonCorrespondence& c = r.correspondence;
-  json doc = report_head(info.mode, c, skeleton, info);
+  // With unused segments removed, node ids are those of the trimmed skeleton.
+  const bool trimmed = !r.unused.removed.empty();
+  const SkeletonGraph& sk = trimmed ? r.unused.skeleton : skeleton;
+  json doc = report_head(info.mode, c, sk, info);
   json pairs = json::array();
   for (const PairMeasure& m : r.pairs)
     pairs.push_back({{"a_node", m.a_node},
                      {"b_node", m.b_node},
-                     {"a", point(skeleton, m.a_node)},
-                     {"b", point(skeleton, m.b_node)},
+                     {"a", point(sk, m.a_node)},
+                     {"b", point(sk, m.b_node)},
                      {"length_before", {m.length_a_before, m.length_b_before}},
                      {"length_after", {m.length_a_after, m.length_b_after}},
                      {"sdf_before", {number(m.sdf_a_before), number(m.sdf_b_before)}},
@@ -90,8 +93,20 @@ void write_symmetrize_report(const std::string& path, const SymmetrizeResult& r,
   }
   doc["edits"] = edits;
   doc["correspondence"] = correspondence_json(c);
-  doc["vertices"] = {{"input", r.mesh.num_vertices()}, {"output", r.mesh.num_vertices()}};
-  doc["vertex_map"] = nullptr;  // average mode keeps every vertex: output id = input id
+  json removed = json::array();
+  for (const RemovedSegment& u : r.unused.removed)
+    removed.push_back({{"end_node", u.end_node}, {"tip", point(skeleton, u.end_node)}, {"cut_node", u.cut_node},
+                       {"on_limb", u.on_limb}, {"removed_vertices", u.removed_vertices}, {"area", u.area},
+                       {"length", u.length}});
+  doc["removed_segments"] = removed;  // node ids and tips: the input skeleton's
+  if (trimmed) {
+    doc["vertices"] = {{"input", r.unused.vertex_map_old_to_new.size()}, {"output", r.mesh.num_vertices()}};
+    doc["vertex_map"] = r.unused.vertex_map_old_to_new;  // per input vertex: output id, -1 removed
+    doc["vertex_map_new_to_old"] = r.unused.vertex_map_new_to_old;
+  } else {
+    doc["vertices"] = {{"input", r.mesh.num_vertices()}, {"output", r.mesh.num_vertices()}};
+    doc["vertex_map"] = nullptr;  // every vertex kept: output id = input id
+  }
   doc["bones"] = r.bones.bones.size();
   doc["constrained_vertices"] = r.constrained_vertices;
   doc["untangled_faces"] = r.untangled_faces;
@@ -103,11 +118,12 @@ void write_symmetrize_report(const std::string& path, const SymmetrizeResult& r,
                     {"radial_only", options.radial_only},
                     {"chain_twist_steps", options.chain_twist_steps},
                     {"body_plane_beyond_joins", options.body_plane_beyond_joins},
+                    {"remove_unused", options.remove_unused},
                     {"move_joins", options.edits.move_joins},
                     {"equalize_lengths", options.edits.equalize_lengths},
                     {"neighbours", options.neighbours},
                     {"normal_weight", options.normal_weight}};
-  json seconds = {{"correspondence", r.seconds.correspondence}, {"skinning", r.seconds.skinning},
+  json seconds = {{"unused", r.seconds.unused}, {"correspondence", r.seconds.correspondence}, {"skinning", r.seconds.skinning},
                   {"reflection", r.seconds.reflection},         {"deformation", r.seconds.deformation},
                   {"measures", r.seconds.measures},             {"symmetrize", r.seconds.total}};
   if (extrinsic) {

@@ -32,6 +32,8 @@ assert len(d["pairs"]) == 2, "expected hands and feet"
 for p in d["pairs"]:
     assert len(p["length_before"]) == 2 and len(p["length_after"]) == 2
 assert "symmetrize" in d["seconds"] and "skeleton" in d["seconds"]
+assert d["removed_segments"] == [] and d["vertex_map"] is None, "homer has no unused segment to remove"
+assert d["options"]["remove_unused"] is True
 PY
 # given skeleton and backbone
 expect 0 "skeleton" -- "$skeleton_tool" "$mesh" -o "$work/s.obj" --json "$work/s.json" -q

@@ -44,7 +44,9 @@ int main(int argc, char** argv) {
       "Restores the intrinsic reflection symmetry of an articulated shape (SIS §5): extracts the "
       "curve skeleton, finds the backbone and the left/right end-node pairs, symmetrizes the "
       "skeleton and deforms the surface to match, averaging the two sides; the output keeps the "
-      "input's vertices (count and order), faces and attributes. --mode copy instead replaces each "
+      "input's vertices (count and order), faces and attributes, unless unused segments (a lateral part with "
+      "nothing at its mirror image, an extra branch on one limb of a pair) are removed with their surface "
+      "(the report then maps old to new ids; --keep-unused keeps them). --mode copy instead replaces each "
       "limb by the mirror image of its partner and synthesizes a lateral limb whose partner is "
       "missing; vertex count changes (the report maps old to new ids) and attributes are dropped.",
       "skelsym-symmetrize"};
@@ -73,6 +75,9 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   sg->add_flag("!--no-thickness", opt.equalize_thickness, "do not average the thickness of partner bones");
   sg->add_flag("!--no-move-joins", opt.edits.move_joins, "keep the joining nodes where they are");
+  sg->add_flag("!--keep-unused", opt.remove_unused,
+               "keep unused segments (a lateral part with no partner, an extra branch on one limb) instead "
+               "of removing them with their surface");
   sg->add_flag("--skeleton-only", opt.skeleton_only, "skinning only, no Laplacian averaging");
   sg->add_flag("!--plain-average", opt.radial_average,
                "average the two sides' positions plainly (the paper), not radially about the bone");
@@ -202,11 +207,13 @@ int main(int argc, char** argv) {
     write_mesh(output, result_mesh, {}, &wr);
     // In-between meshes: linear in the vertex positions, through the intrinsic result when
     // the extrinsic step follows (the first half of the steps average, the second straighten).
+    // With unused segments removed, the sequence starts from the trimmed input.
+    const MatX3d& start = r.unused.removed.empty() ? mesh.V : r.unused.mesh.V;
     for (int k = 1; k <= steps; ++k) {
       const double t = static_cast<double>(k) / (steps + 1);
       SurfaceMesh m = result_mesh;
-      if (!extrinsic) m.V = (1 - t) * mesh.V + t * r.mesh.V;
-      else if (t <= 0.5) m.V = (1 - 2 * t) * mesh.V + 2 * t * r.mesh.V;
+      if (!extrinsic) m.V = (1 - t) * start + t * r.mesh.V;
+      else if (t <= 0.5) m.V = (1 - 2 * t) * start + 2 * t * r.mesh.V;
       else m.V = (2 - 2 * t) * r.mesh.V + (2 * t - 1) * er.mesh.V;
       write_mesh(step_path(k), m);
     }

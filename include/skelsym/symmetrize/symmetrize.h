@@ -18,12 +18,19 @@
 #include "skelsym/symmetrize/skeleton_correspondence.h"
 #include "skelsym/symmetrize/skeleton_symmetrization.h"
 #include "skelsym/symmetrize/skinning.h"
+#include "skelsym/symmetrize/unused_segments.h"
 
 namespace skelsym {
 
 /// Every parameter of `symmetrize`. Defaults are the paper's where it gives one.
 struct SymmetrizeOptions {
   CorrespondenceOptions correspondence;
+  /// SIS §5.1's first edit: remove the unused segments that break the symmetry (a lateral
+  /// branch with nothing at its mirror image, an extra branch on one limb of a pair) with
+  /// their surface, before averaging (unused_segments.h). Off: they are kept and carried along
+  /// by their parent bone, and the output has the input's vertices and faces.
+  bool remove_unused = true;
+  UnusedSegmentOptions unused;  ///< its `correspondence` is replaced by the one above
   SkeletonEditOptions edits;
   /// RDP tolerance for the bones, unit-cube units (the paper gives none; docs/symmetrize.md).
   double bone_tolerance = 0.02;
@@ -106,12 +113,18 @@ struct PairMeasure {
 };
 
 struct SymmetrizeTimings {
-  double correspondence = 0, skinning = 0, reflection = 0, deformation = 0, measures = 0, total = 0;
+  double unused = 0, correspondence = 0, skinning = 0, reflection = 0, deformation = 0, measures = 0, total = 0;
 };
 
 /// The output and what was done.
 struct SymmetrizeResult {
-  SurfaceMesh mesh;  ///< same vertices (count and order) and faces as the input; attributes kept
+  /// Same vertices (count and order) and faces as the input, attributes kept, unless unused
+  /// segments were removed (`unused.removed` not empty): then those of `unused.mesh`, and
+  /// `unused.vertex_map_old_to_new` maps input to output vertex ids.
+  SurfaceMesh mesh;
+  /// The removal of unused segments: what was averaged (`unused.mesh`, `unused.skeleton`, on
+  /// which the ids below refer) and the vertex maps. Empty when `remove_unused` was off.
+  UnusedSegmentResult unused;
   /// Entry i: the output vertex mirroring vertex i.
   std::vector<int> symmetric_map;
   double involution_violation = 0;  ///< fraction of i with symmetric_map[symmetric_map[i]] ≠ i
