@@ -520,6 +520,26 @@ Figure make_figure(const FigureOptions& o) {
   std::vector<std::pair<Tube, double>> tubes;
   for (const Posed& p : posed)
     if (p.present) tubes.emplace_back(make_tube(p.limb.joints, p.limb.radius_base, p.limb.radius_tip), p.k);
+  // Claws: no random draws, so the rest of the figure is unchanged.
+  for (const int id : o.claw_limbs) {
+    const Limb* l = fig.limb(id);
+    if (l == nullptr)
+      throw InvalidInput("make_figure: claw_limbs has id " + std::to_string(id) + ", which is not a present limb");
+    const std::size_t n = l->joints.size();
+    const Vec3 a = l->joints[n - 2], b = l->joints[n - 1];
+    const Vec3 d = (b - a).normalized();
+    const Vec3 out_x(l->left ? 1.0 : -1.0, 0.0, 0.0);
+    Vec3 c = out_x - out_x.dot(d) * d;
+    if (c.norm() < 0.3) c = Vec3::UnitY() - Vec3::UnitY().dot(d) * d;
+    c.normalize();
+    const Vec3 root = 0.5 * (a + b);
+    const double t = polyline_length({l->joints.begin(), l->joints.end() - 1}) + 0.5 * (b - a).norm();
+    const double r_root = l->radius_base + (l->radius_tip - l->radius_base) * t / l->length;
+    const Vec3 tip = root + 0.6 * (b - a).norm() * c;
+    tubes.emplace_back(make_tube({root, tip}, 0.6 * r_root, 0.5 * r_root), o.blend * 0.6 * r_root);
+    fig.claw_tips.push_back(tip);
+    fig.end_points.push_back(tip);
+  }
   Vec3 lo = Vec3::Constant(std::numeric_limits<double>::max()), hi = -lo;
   auto grow = [&](const Tube& t) {
     for (std::size_t i = 0; i < t.points.size(); ++i) {

@@ -42,6 +42,11 @@ struct FigureOptions {
   double joint_stagger = 0.0;
   /// Ids of limbs to omit (see `Limb::id`). The other limbs stay exactly as they would be.
   std::vector<int> remove_limbs;
+  /// Ids of limbs that get one extra small branch, a claw (SIS Fig. 11's composed claw): from
+  /// the middle of the limb's last segment, perpendicular to it and away from the mirror
+  /// plane, 0.6 × that segment long. It has no id and is not in `Figure::limbs`; its tip is in
+  /// `Figure::claw_tips` and `end_points`. The rest of the figure stays exactly as it would be.
+  std::vector<int> claw_limbs;
   /// Grid spacing of the mesher, as a fraction of the figure size (largest bounding-box
   /// extent). The default gives 10–20k vertices for a human or quadruped, ~30k for an insect.
   double voxel = 0.014;
@@ -78,6 +83,7 @@ struct Figure {
   /// Where a curve skeleton should have its end nodes: every limb tip, plus a spine end that
   /// no head, tail or limb covers (e.g. an insect's abdomen without a tail).
   std::vector<Vec3> end_points;
+  std::vector<Vec3> claw_tips;  ///< per entry of `claw_limbs` whose limb is present
   double size = 0.0;     ///< largest bounding-box extent of the implicit model
   double voxel = 0.0;    ///< grid spacing used, figure units
   int pose_resamples = 0;  ///< limb poses rejected for touching the body or another limb

@@ -167,6 +167,26 @@ TEST_CASE("removing a limb leaves the others unchanged", "[generator]") {
   CHECK(check_mesh(cut.mesh).components == 1);
 }
 
+TEST_CASE("a claw on one limb adds one branch and leaves the limbs unchanged", "[generator]") {
+  const Figure full = make_figure(human_preset(5));
+  FigureOptions o = human_preset(5);
+  o.claw_limbs = {0};  // left arm
+  const Figure clawed = make_figure(o);
+  REQUIRE(clawed.claw_tips.size() == 1);
+  CHECK(clawed.end_points.size() == full.end_points.size() + 1);
+  CHECK(clawed.limbs.size() == full.limbs.size());
+  for (const Limb& l : clawed.limbs) CHECK(l.joints == full.limb(l.id)->joints);
+  const auto& j = full.limb(0)->joints;
+  const Vec3 root = 0.5 * (j[j.size() - 2] + j.back());
+  CHECK(clawed.claw_tips[0].x() > root.x());  // away from the mirror plane (+x: the left side)
+  const MeshCheck mc = check_mesh(clawed.mesh);
+  CHECK(mc.components == 1);
+  CHECK(mc.closed);
+  CHECK(clawed.mesh.num_vertices() > full.mesh.num_vertices());
+  o.claw_limbs = {7};  // no such limb
+  CHECK_THROWS_AS(make_figure(o), InvalidInput);
+}
+
 TEST_CASE("invalid figure options are refused", "[generator]") {
   FigureOptions o;
   o.limb_pairs = 5;

@@ -98,6 +98,44 @@ TEST_CASE("average mode removes a lone arm with its surface", "[symmetrize][unus
   CHECK(removed >= 3);
 }
 
+TEST_CASE("average mode removes a claw on one arm or leg only", "[symmetrize][unused][generated][slow]") {
+  // Humans with a claw on the left arm (limb 0) or the left leg (limb 2): an unpaired branch
+  // inside a paired limb whose partner has none. Measured on seeds 1-4: removed on 7 of 8
+  // (arm seed 2: the skeleton has no end node there).
+  int removed = 0, tried = 0;
+  for (const int limb : {0, 2})
+    for (std::uint32_t seed = 1; seed <= 4; ++seed) {
+      INFO("limb " << limb << ", seed " << seed);
+      FigureOptions fo = human_preset(seed);
+      fo.claw_limbs = {limb};
+      const Figure f = make_figure(fo);
+      REQUIRE(f.claw_tips.size() == 1);
+      const SkeletonExtractionResult sk = extract_skeleton(f.mesh);
+      const BackboneResult b = detect_backbone(sk.skeleton, BackboneOptions::recommended());
+      const SymmetrizeResult r = symmetrize(f.mesh, b.skeleton, b.path, b.pairs);
+      ++tried;
+      const UnusedSegmentResult& u = r.unused;
+      if (u.removed.size() != 1) continue;
+      ++removed;
+      CHECK(u.removed[0].on_limb);
+      CHECK((b.skeleton.positions.row(u.removed[0].end_node).transpose() - f.claw_tips[0]).norm() < 0.05);
+      CHECK(u.vertex_map_old_to_new[nearest_vertex(f.mesh.V, f.claw_tips[0])] < 0);
+      for (const Limb& l : f.limbs) CHECK(u.vertex_map_old_to_new[nearest_vertex(f.mesh.V, l.tip)] >= 0);
+      // A claw, not the limb: a small part of the surface went.
+      CHECK(u.removed[0].removed_vertices > 0);
+      CHECK(u.removed[0].removed_vertices < f.mesh.num_vertices() / 20);
+      check_maps(f.mesh, u);
+      const MeshCheck mc = check_mesh(r.mesh);
+      INFO(mc.summary());
+      CHECK(mc.closed);
+      CHECK(mc.manifold);
+      CHECK(mc.components == 1);
+      CHECK(count_self_intersections(u.mesh, 10) == 0);
+      CHECK(r.pairs.size() == 2);  // arms and legs still averaged
+    }
+  CHECK(removed >= tried - 2);
+}
+
 TEST_CASE("unused-segment removal is optional and deterministic", "[symmetrize][unused][generated]") {
   FigureOptions fo = human_preset(2);
   fo.remove_limbs = {0};
