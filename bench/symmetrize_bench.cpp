@@ -54,9 +54,9 @@ int main(int argc, char** argv) {
              {"man.off x4 (subdivided)", "x4:" + shared + "/meshes/cgal/man.off"},
              {"armadillo.off x4 (subdivided)", "x4:" + shared + "/meshes/cgal/armadillo.off"}};
   }
-  std::puts("| mesh | V | F | symmetrize (median) | of which: correspondence | skinning | reflection | deformation "
-            "| measures | Cholesky factor+solve of Δ | ratio | pairs |");
-  std::puts("|---|---|---|---|---|---|---|---|---|---|---|---|");
+  std::puts("| mesh | V | F | symmetrize (median) | of which: unused segments | correspondence | skinning | reflection "
+            "| deformation | measures | Cholesky factor+solve of Δ | ratio | pairs |");
+  std::puts("|---|---|---|---|---|---|---|---|---|---|---|---|---|");
   for (const auto& [name, path] : cases) {
     SurfaceMesh mesh;
     try {
@@ -67,18 +67,20 @@ int main(int argc, char** argv) {
     }
     const SkeletonExtractionResult sk = extract_skeleton(mesh);
     const BackboneResult b = detect_backbone(sk.skeleton, BackboneOptions::recommended());
-    std::vector<double> total, corr, skin, refl, deform, meas, chol;
+    std::vector<double> total, unused, corr, skin, refl, deform, meas, chol;
     std::size_t pairs = 0;
     for (int r = 0; r < runs; ++r) {
       const SymmetrizeResult s = symmetrize(mesh, b.skeleton, b.path, b.pairs);
-      total.push_back(s.seconds.total), corr.push_back(s.seconds.correspondence);
+      total.push_back(s.seconds.total), unused.push_back(s.seconds.unused);
+      corr.push_back(s.seconds.correspondence);
       skin.push_back(s.seconds.skinning), refl.push_back(s.seconds.reflection);
       deform.push_back(s.seconds.deformation), meas.push_back(s.seconds.measures);
       pairs = s.pairs.size();
       chol.push_back(cholesky_seconds(mesh));
     }
-    std::printf("| %s | %d | %d | **%.2f** | %.3f | %.2f | %.2f | %.2f | %.2f | %.2f | %.1f× | %zu |\n", name.c_str(),
-                mesh.num_vertices(), mesh.num_faces(), median(total), median(corr), median(skin), median(refl),
+    std::printf("| %s | %d | %d | **%.2f** | %.3f | %.3f | %.2f | %.2f | %.2f | %.2f | %.2f | %.1f× | %zu |\n",
+                name.c_str(), mesh.num_vertices(), mesh.num_faces(), median(total), median(unused), median(corr),
+                median(skin), median(refl),
                 median(deform), median(meas), median(chol), median(total) / median(chol), pairs);
     std::fflush(stdout);
   }

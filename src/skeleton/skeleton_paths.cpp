@@ -52,7 +52,10 @@ void dijkstra(const SkeletonGraph& g, const std::vector<std::vector<int>>& adj,
 
 }  // namespace
 
-void check_skeleton_graph(const SkeletonGraph& g, const std::string& what) {
+namespace {
+
+// The nodes and edges part of check_skeleton_graph: all a search along the edges relies on.
+void check_nodes_and_edges(const SkeletonGraph& g, const std::string& what) {
   const int n = g.num_nodes();
   if (g.dimension != 2 && g.dimension != 3)
     throw InvalidInput(what + ": dimension must be 2 or 3, not " + std::to_string(g.dimension));
@@ -81,7 +84,13 @@ void check_skeleton_graph(const SkeletonGraph& g, const std::string& what) {
   if (dup != keys.end())
     throw InvalidInput(what + ": duplicate edge {" + std::to_string(dup->first) + ", " +
                        std::to_string(dup->second) + "}");
+}
 
+}  // namespace
+
+void check_skeleton_graph(const SkeletonGraph& g, const std::string& what) {
+  check_nodes_and_edges(g, what);
+  const int n = g.num_nodes();
   if (!g.samples.empty()) {
     if (static_cast<int>(g.samples.size()) != n)
       throw InvalidInput(what + ": " + std::to_string(g.samples.size()) +
@@ -152,7 +161,7 @@ double total_edge_length(const SkeletonGraph& g) {
 }
 
 ShortestPathTree geodesic_distances(const SkeletonGraph& g, int source) {
-  check_skeleton_graph(g);
+  check_nodes_and_edges(g, "skeleton");
   check_node(g, source, "geodesic_distances");
   const auto adj = adjacency_lists(g);
   ShortestPathTree t;
@@ -166,7 +175,7 @@ ShortestPathTree geodesic_distances(const SkeletonGraph& g, int source) {
 }
 
 Eigen::MatrixXd key_node_distances(const SkeletonGraph& g, const std::vector<int>& nodes) {
-  check_skeleton_graph(g);
+  check_nodes_and_edges(g, "skeleton");
   for (int v : nodes) check_node(g, v, "key_node_distances");
   const auto k = static_cast<Eigen::Index>(nodes.size());
   Eigen::MatrixXd D(k, k);
@@ -184,7 +193,7 @@ Eigen::MatrixXd key_node_distances(const SkeletonGraph& g, const std::vector<int
 }
 
 std::vector<int> shortest_path(const SkeletonGraph& g, int a, int b) {
-  check_skeleton_graph(g);
+  check_nodes_and_edges(g, "skeleton");
   check_node(g, a, "shortest_path");
   check_node(g, b, "shortest_path");
   const ShortestPathTree t = geodesic_distances(g, a);
@@ -228,7 +237,7 @@ double HangingSubtrees::along_path_distance(int i, int j) const {
 }
 
 HangingSubtrees hanging_subtrees(const SkeletonGraph& g, const std::vector<int>& path) {
-  check_skeleton_graph(g);
+  check_nodes_and_edges(g, "skeleton");
   if (path.empty()) throw InvalidInput("hanging_subtrees: the path is empty");
   const int n = g.num_nodes();
   const auto adj = adjacency_lists(g);
@@ -314,7 +323,7 @@ HangingSubtrees hanging_subtrees(const SkeletonGraph& g, const std::vector<int>&
 }
 
 std::vector<std::vector<int>> find_loops(const SkeletonGraph& g) {
-  check_skeleton_graph(g);
+  check_nodes_and_edges(g, "skeleton");
   const int n = g.num_nodes();
   const auto adj = adjacency_lists(g);
   std::vector<int> parent(static_cast<std::size_t>(n), -1), depth(static_cast<std::size_t>(n), -1);

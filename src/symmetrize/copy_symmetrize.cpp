@@ -1037,13 +1037,49 @@ UnusedSegmentResult remove_unused_segments(const SurfaceMesh& mesh, const Skelet
     lateral[i] = !clash && L.length > 0 && std::abs(u.side) >= opt.min_lateral_fraction * L.length &&
                  std::abs(planes.side(u.join, pos(g, L.cut))) >= uo.min_lateral_root * g.radius[u.join];
   }
+  // Cheap rejections first, on the pairs' plane: a lateral unpaired branch on the other side
+  // at about the same place along P may be its partner, missed by the matching (removing either
+  // would lose a real part); and a surface at the tip's mirror image is an unmatched partner.
+  auto occupied_at = [&](const Vec3& image, const Limb& L) {
+    if (!image.allFinite()) return false;
+    if (vertex_tree == nullptr) vertex_tree = std::make_unique<detail::PointTree>(mesh.V);
+    const int near = vertex_tree->nearest(image);
+    return near >= 0 && (mesh.V.row(near).transpose() - image).norm() < opt.free_tip_radii * L.radius;
+  };
+  auto keep = [&](std::size_t i, const std::string& why) {
+    r.warnings.push_back("unused branch to node " + std::to_string(unpaired[i].end) + " kept: " + why);
+  };
+  std::vector<char> survivor(unpaired.size(), 0);
+  for (std::size_t i = 0; i < unpaired.size(); ++i) {
+    const Lateral& u = unpaired[i];
+    const Limb& L = cand_limb[i];
+    if (!L.ok) {
+      keep(i, L.why);
+      continue;
+    }
+    if (!lateral[i]) continue;  // central (its own mirror image), or part of a paired limb
+    const double a = hs.path_arclength[static_cast<std::size_t>(hs.path_position[u.join])];
+    bool partner = false;
+    for (std::size_t k = 0; k < unpaired.size(); ++k) {
+      const Lateral& o = unpaired[k];
+      if (k == i || !lateral[k] || (o.side > 0) == (u.side > 0)) continue;
+      const double ao = hs.path_arclength[static_cast<std::size_t>(hs.path_position[o.join])];
+      partner |= std::abs(ao - a) <= 0.5 * L.length + g.radius[u.join];
+    }
+    const Vec3 tip = pos(g, u.end);
+    if (partner)
+      keep(i, "an unpaired branch on the other side may be its partner");
+    else if (occupied_at(tip - 2.0 * planes.side(u.join, tip) * planes.at(u.join), L))
+      keep(i, "its mirror image is occupied (an unmatched partner?)");
+    else
+      survivor[i] = 1;
+  }
   // Confirmed on the torso's own plane: the pairs' plane tilts with posed limbs (TOSCA horse0,
   // wolf0 and wolf1 had their noses and ears taken for lateral parts by it), so a candidate
   // must be lateral across the centre plane that average mode itself uses, refined on the
-  // surface (SkeletonMirror::refine_centre_planes with average mode's defaults). Only
-  // computed when some candidate passed the first test.
-  std::vector<Vec3> surface_image(unpaired.size(), Vec3::Constant(std::numeric_limits<double>::quiet_NaN()));
-  if (std::find(lateral.begin(), lateral.end(), 1) != lateral.end() && uo.confirm_on_surface) {
+  // surface (SkeletonMirror::refine_centre_planes with average mode's defaults), and its mirror
+  // image across that plane free too. Only computed when a candidate is left.
+  if (std::find(survivor.begin(), survivor.end(), 1) != survivor.end() && uo.confirm_on_surface) {
     const SymmetrizeOptions so;
     const BoneSet bones = skeleton_bones(g, kg, g.normalization.length_from_unit(so.bone_tolerance));
     const BoneWeights bw = bone_weights(mesh.V, mesh.F, g, bones, so.skinning);
@@ -1076,50 +1112,26 @@ UnusedSegmentResult remove_unused_segments(const SurfaceMesh& mesh, const Skelet
       return std::numeric_limits<double>::infinity();  // no centre bone: keep the first test
     };
     for (std::size_t i = 0; i < unpaired.size(); ++i) {
-      if (!lateral[i]) continue;
+      if (!survivor[i]) continue;
       const Lateral& u = unpaired[i];
       const Limb& L = cand_limb[i];
-      lateral[i] = off_plane(u.join, L, pos(g, u.end), &surface_image[i]) >= opt.min_lateral_fraction * L.length &&
-                   off_plane(u.join, L, pos(g, L.cut)) >= uo.min_lateral_root * g.radius[u.join];
+      Vec3 image = Vec3::Constant(std::numeric_limits<double>::quiet_NaN());
+      survivor[i] = off_plane(u.join, L, pos(g, u.end), &image) >= opt.min_lateral_fraction * L.length &&
+                    off_plane(u.join, L, pos(g, L.cut)) >= uo.min_lateral_root * g.radius[u.join];
+      if (survivor[i] && occupied_at(image, L)) {
+        keep(i, "its mirror image is occupied (an unmatched partner?)");
+        survivor[i] = 0;
+      }
     }
   }
   for (std::size_t i = 0; i < unpaired.size(); ++i) {
+    if (!survivor[i]) continue;
     const Lateral& u = unpaired[i];
     if (taken[u.end]) continue;
     Limb L = cand_limb[i];
-    if (!L.ok) {
-      r.warnings.push_back("unused branch to node " + std::to_string(u.end) + " kept: " + L.why);
-      continue;
-    }
-    if (!lateral[i]) continue;  // central (its own mirror image), or part of a paired limb
     bool clash = false;
     for (int n = 0; n < nn && !clash; ++n) clash = L.nodes[n] && taken[n];
     if (clash) continue;
-    // A lateral unpaired branch on the other side at about the same place along P may be its
-    // partner, missed by the matching: removing either would lose a real part.
-    const double a = hs.path_arclength[static_cast<std::size_t>(hs.path_position[u.join])];
-    bool partner = false;
-    for (std::size_t k = 0; k < unpaired.size(); ++k) {
-      const Lateral& o = unpaired[k];
-      if (k == i || !lateral[k] || (o.side > 0) == (u.side > 0)) continue;
-      const double ao = hs.path_arclength[static_cast<std::size_t>(hs.path_position[o.join])];
-      partner |= std::abs(ao - a) <= 0.5 * L.length + g.radius[u.join];
-    }
-    // Occupied across either plane.
-    const Vec3 tip = pos(g, u.end);
-    bool occupied = false;
-    for (const Vec3& image : {Vec3(tip - 2.0 * planes.side(u.join, tip) * planes.at(u.join)), surface_image[i]}) {
-      if (!image.allFinite()) continue;
-      if (!vertex_tree) vertex_tree = std::make_unique<detail::PointTree>(mesh.V);
-      const int near = vertex_tree->nearest(image);
-      occupied |= near >= 0 && (mesh.V.row(near).transpose() - image).norm() < opt.free_tip_radii * L.radius;
-    }
-    if (partner || occupied) {
-      r.warnings.push_back("unused branch to node " + std::to_string(u.end) + " kept: " +
-                           (partner ? "an unpaired branch on the other side may be its partner"
-                                    : "its mirror image is occupied (an unmatched partner?)"));
-      continue;
-    }
     if (u.along_backbone) {
       // What stays of P must be a path of at least two nodes.
       int left = 0;

@@ -4,9 +4,12 @@
 /// components, the sub-trees hanging from a path (SIS §4.1, A.1.a) and a cycle basis.
 ///
 /// Edge lengths are Euclidean distances between node positions, so everything here works for
-/// 3D skeletons and for planar ones (z = 0) alike. Every function checks the graph once with
-/// `check_skeleton_graph` and throws `InvalidInput` on a malformed one, so that a bad edge list
-/// fails with a message instead of an out-of-range access deep inside a search.
+/// 3D skeletons and for planar ones (z = 0) alike. Every function checks the nodes and edges
+/// once with `check_skeleton_graph`'s rules and throws `InvalidInput` on a malformed graph, so
+/// that a bad edge list fails with a message instead of an out-of-range access deep inside a
+/// search. Samples, radius and sdf play no part in a search and are not checked here: checking
+/// that every sample belongs to one node sorts all of them, and made repeated path queries
+/// cost O(#V log #V) each (half of `remove_unused_segments` on a 10k-vertex mesh).
 
 #include <limits>
 #include <string>
