@@ -994,9 +994,43 @@ UnusedSegmentResult remove_unused_segments(const SurfaceMesh& mesh, const Skelet
       }
     }
   }
+  // Its mirror image on the partner limb must be free: the skeleton may have missed the
+  // partner's branch (CGAL cow: one ear found beside a horn, the other ear not), and then the
+  // partner's surface is there. The image is the intrinsic one (SkeletonMirror, through the
+  // limb bone at the branch's junction), so it follows the partner limb's pose.
+  std::unique_ptr<detail::PointTree> vertex_tree;  // built when first needed
+  if (!cuts.empty()) {
+    const SymmetrizeOptions so;
+    const BoneSet bones = skeleton_bones(g, kg, g.normalization.length_from_unit(so.bone_tolerance));
+    const SkeletonMirror mirror(g, c, bones);
+    vertex_tree = std::make_unique<detail::PointTree>(mesh.V);
+    std::vector<Cut> kept_cuts;
+    for (Cut& cut : cuts) {
+      const Limb& L = cut.limb;
+      const Vec3 tip = pos(g, L.end);
+      bool occupied = false;
+      for (const int b : bones.node_bones[L.path.front()]) {
+        const int probe = bone_probe_node(bones.bones[static_cast<std::size_t>(b)]);
+        if (hs.path_position[probe] >= 0 || L.nodes[probe]) continue;  // a bone of the limb itself
+        Vec3 image;
+        if (!mirror.reflect(tip, b, image)) continue;
+        const int near = vertex_tree->nearest(image);
+        occupied = near >= 0 && (mesh.V.row(near).transpose() - image).norm() < opt.free_tip_radii * L.radius;
+        break;
+      }
+      if (occupied) {
+        r.warnings.push_back("unused branch to node " + std::to_string(L.end) +
+                             " kept: its mirror image on the partner limb is occupied (a branch the skeleton missed?)");
+        for (int n = 0; n < nn; ++n)
+          if (L.nodes[n]) taken[n] = 0;
+        continue;
+      }
+      kept_cuts.push_back(std::move(cut));
+    }
+    cuts = std::move(kept_cuts);
+  }
 
   // Lateral unpaired branches off the backbone's interior with nothing at their mirror image.
-  std::unique_ptr<detail::PointTree> vertex_tree;  // built when first needed
   struct Lateral {
     int end, join;
     double side;  // signed distance of the tip from the local plane

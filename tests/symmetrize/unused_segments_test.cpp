@@ -183,8 +183,10 @@ TEST_CASE("unused-segment removal leaves complete figures and real models alone"
   }
   // Real models whose unpaired parts are central (heads, tails) or have a partner on the
   // surface the matching missed (docs/symmetrize.md lists the survey of all 38).
+  // cow.off: one ear was found beside a horn and the other not; the found ear's image on the
+  // partner limb is on that ear's surface.
   for (const char* file : {"meshes/cgal/homer.off", "meshes/tosca_5k/horse0.off", "meshes/tosca_5k/wolf1.off",
-                           "meshes/cgal/elk.off"}) {
+                           "meshes/cgal/elk.off", "meshes/cgal/cow.off"}) {
     INFO(file);
     const SurfaceMesh m = read_mesh(shared_data(file));
     const SkeletonExtractionResult sk = extract_skeleton(m);
