@@ -58,6 +58,17 @@ struct Work {
   std::vector<int> copy_of;  // input vertex this is the mirror image of, or -1
 };
 
+// The input as a surface to edit: every vertex its own origin, no copies.
+Work work_of(const SurfaceMesh& mesh) {
+  Work w;
+  w.V = mesh.V;
+  for (int f = 0; f < mesh.num_faces(); ++f) w.F.push_back({mesh.F(f, 0), mesh.F(f, 1), mesh.F(f, 2)});
+  w.origin.resize(static_cast<std::size_t>(mesh.num_vertices()));
+  std::iota(w.origin.begin(), w.origin.end(), 0);
+  w.copy_of.assign(static_cast<std::size_t>(mesh.num_vertices()), -1);
+  return w;
+}
+
 // Strict lexicographic order; exact positions identify vertices that CGAL kept (it never
 // moves a vertex it does not create), whatever it renumbered. A sorted vector, not a hash,
 // keeps the lookup deterministic.
@@ -745,12 +756,7 @@ CopyResult copy_symmetrize(const SurfaceMesh& mesh, const SkeletonGraph& skeleto
 
   // Surgery, one limb at a time on the current surface.
   clock.restart();
-  Work w;
-  w.V = mesh.V;
-  for (int f = 0; f < mesh.num_faces(); ++f) w.F.push_back({mesh.F(f, 0), mesh.F(f, 1), mesh.F(f, 2)});
-  w.origin.resize(static_cast<std::size_t>(mesh.num_vertices()));
-  std::iota(w.origin.begin(), w.origin.end(), 0);
-  w.copy_of.assign(static_cast<std::size_t>(mesh.num_vertices()), -1);
+  Work w = work_of(mesh);
   {
     Mesh m0;
     if (!to_cgal(w.V, w.F, m0) || !CGAL::is_closed(m0))
@@ -1195,12 +1201,7 @@ UnusedSegmentResult remove_unused_segments(const SurfaceMesh& mesh, const Skelet
   if (cuts.empty()) return unchanged();
 
   // Surgery, one branch at a time on the current surface.
-  Work w;
-  w.V = mesh.V;
-  for (int f = 0; f < mesh.num_faces(); ++f) w.F.push_back({mesh.F(f, 0), mesh.F(f, 1), mesh.F(f, 2)});
-  w.origin.resize(static_cast<std::size_t>(mesh.num_vertices()));
-  std::iota(w.origin.begin(), w.origin.end(), 0);
-  w.copy_of.assign(static_cast<std::size_t>(mesh.num_vertices()), -1);
+  Work w = work_of(mesh);
   bool closed_input = false;
   int pieces = 0;
   {
