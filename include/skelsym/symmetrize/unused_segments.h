@@ -20,8 +20,9 @@
 
 namespace skelsym {
 
-/// Parameters of `remove_unused_segments`. The first four mean what they mean in copy mode
-/// (`CopyOptions`), so that a branch average mode removes is the one copy mode would double.
+/// Parameters of `remove_unused_segments`. Named as in copy mode (`CopyOptions`), whose limb
+/// cut and planes this shares; the tests are stricter than copy mode's synthesis (two planes,
+/// the root's distance too), because a removal loses surface.
 struct UnusedSegmentOptions {
   CorrespondenceOptions correspondence;
   /// A branch leaves its body at the first node, walking in from its tip, whose skeleton
