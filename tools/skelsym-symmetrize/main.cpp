@@ -234,9 +234,10 @@ int main(int argc, char** argv) {
                   output.c_str(), r.pairs.size(), r.correspondence.chains.size(), r.mesh.num_vertices(),
                   100.0 * r.involution_violation, skeleton_seconds, backbone_seconds, r.seconds.total);
       if (!r.unused.removed.empty())
-        std::printf("%s: %zu unused segments removed with their surface, %d -> %d vertices (the report maps "
+        std::printf("%s: %zu unused segment%s removed with %s surface, %d -> %d vertices (the report maps "
                     "them; --keep-unused keeps them)\n",
-                    output.c_str(), r.unused.removed.size(), mesh.num_vertices(), r.mesh.num_vertices());
+                    output.c_str(), r.unused.removed.size(), r.unused.removed.size() == 1 ? "" : "s",
+                    r.unused.removed.size() == 1 ? "its" : "their", mesh.num_vertices(), r.mesh.num_vertices());
       if (extrinsic)
         std::printf("%s: extrinsic, mirror error %.2f%% -> %.2f%% of the diagonal in %d rounds (%.2f s)\n",
                     output.c_str(), 100.0 * er.mirror_error_before, 100.0 * er.mirror_error_after, er.rounds, er.seconds);
