@@ -556,6 +556,7 @@ struct PlaneNormals {
   std::vector<std::pair<double, Vec3>> pair_normals;  // (arc position, normal)
   std::vector<int> path_position;                     // #N position on P, -1 off P
   std::vector<Vec3> pair_points;                      // per pair normal: a point on its plane
+  std::vector<std::array<Limb, 2>> pair_limbs;        // per correspondence pair, sides a and b
   // Signed distance of p from the plane of the pair nearest to `node` along P, through the
   // midpoint of that pair's cut nodes (where its limbs leave the body): a joining node can lie
   // off the plane where P bends into a limb.
@@ -585,8 +586,11 @@ PlaneNormals plane_normals(const SkeletonGraph& g, const std::vector<std::vector
   for (std::size_t k = 0; k < c.pairs.size(); ++k) {
     std::vector<int> A = shortest_path(g, c.joins[k][0], c.pairs[k].a_node);
     std::vector<int> B = shortest_path(g, c.joins[k][1], c.pairs[k].b_node);
-    const Limb la = make_limb(g, adj, kg, hs, c.joins[k][0], c.pairs[k].a_node, c.joins[k][0] == c.joins[k][1] ? B : std::vector<int>{}, opt);
-    const Limb lb = make_limb(g, adj, kg, hs, c.joins[k][1], c.pairs[k].b_node, c.joins[k][0] == c.joins[k][1] ? A : std::vector<int>{}, opt);
+    const bool shared = c.joins[k][0] == c.joins[k][1];
+    out.pair_limbs.push_back({make_limb(g, adj, kg, hs, c.joins[k][0], c.pairs[k].a_node, shared ? B : std::vector<int>{}, opt),
+                              make_limb(g, adj, kg, hs, c.joins[k][1], c.pairs[k].b_node, shared ? A : std::vector<int>{}, opt)});
+    const Limb& la = out.pair_limbs.back()[0];
+    const Limb& lb = out.pair_limbs.back()[1];
     std::size_t common = 0;
     while (common + 1 < A.size() && common + 1 < B.size() && A[common + 1] == B[common + 1]) ++common;
     const int ia = hs.path_position[c.joins[k][0]], ib = hs.path_position[c.joins[k][1]];
@@ -662,12 +666,10 @@ CopyResult copy_symmetrize(const SurfaceMesh& mesh, const SkeletonGraph& skeleto
   std::vector<Job> jobs;
   std::vector<char> claimed(static_cast<std::size_t>(g.num_nodes()), 0);
   for (std::size_t k = 0; k < c.pairs.size(); ++k) {
-    const std::vector<int> pa = shortest_path(g, c.joins[k][0], c.pairs[k].a_node);
-    const std::vector<int> pb = shortest_path(g, c.joins[k][1], c.pairs[k].b_node);
     Job j;
     j.pair = static_cast<int>(k);
-    j.limb[0] = make_limb(g, adj, kg, hs, c.joins[k][0], c.pairs[k].a_node, c.joins[k][0] == c.joins[k][1] ? pb : std::vector<int>{}, opt);
-    j.limb[1] = make_limb(g, adj, kg, hs, c.joins[k][1], c.pairs[k].b_node, c.joins[k][0] == c.joins[k][1] ? pa : std::vector<int>{}, opt);
+    j.limb[0] = planes.pair_limbs[k][0];
+    j.limb[1] = planes.pair_limbs[k][1];
     if (!j.limb[0].ok || !j.limb[1].ok) {
       r.warnings.push_back("copy: pair " + std::to_string(k) + " skipped: " + (j.limb[0].ok ? j.limb[1].why : j.limb[0].why));
       continue;
@@ -963,11 +965,7 @@ UnusedSegmentResult remove_unused_segments(const SurfaceMesh& mesh, const Skelet
 
   // Extra branches on a paired limb whose partner is a single branch (a claw on one arm).
   for (std::size_t k = 0; k < c.pairs.size(); ++k) {
-    const std::vector<int> pa = shortest_path(g, c.joins[k][0], c.pairs[k].a_node);
-    const std::vector<int> pb = shortest_path(g, c.joins[k][1], c.pairs[k].b_node);
-    const bool shared = c.joins[k][0] == c.joins[k][1];
-    const Limb limb[2] = {make_limb(g, adj, kg, hs, c.joins[k][0], c.pairs[k].a_node, shared ? pb : std::vector<int>{}, opt),
-                          make_limb(g, adj, kg, hs, c.joins[k][1], c.pairs[k].b_node, shared ? pa : std::vector<int>{}, opt)};
+    const std::array<Limb, 2>& limb = planes.pair_limbs[k];
     for (int s = 0; s < 2; ++s)
       if (limb[s].ok)
         for (int n = 0; n < nn; ++n) in_pair_limb[n] |= limb[s].nodes[n];
@@ -1005,9 +1003,15 @@ UnusedSegmentResult remove_unused_segments(const SurfaceMesh& mesh, const Skelet
   // partner's surface is there. The image is the intrinsic one (SkeletonMirror, through the
   // limb bone at the branch's junction), so it follows the partner limb's pose.
   std::unique_ptr<detail::PointTree> vertex_tree;  // built when first needed
+  const SymmetrizeOptions so;                       // average mode's defaults for bones and planes
+  std::unique_ptr<BoneSet> bone_set;                // built when first needed
+  auto bones_of = [&]() -> const BoneSet& {
+    if (!bone_set)
+      bone_set = std::make_unique<BoneSet>(skeleton_bones(g, kg, g.normalization.length_from_unit(so.bone_tolerance)));
+    return *bone_set;
+  };
   if (!cuts.empty()) {
-    const SymmetrizeOptions so;
-    const BoneSet bones = skeleton_bones(g, kg, g.normalization.length_from_unit(so.bone_tolerance));
+    const BoneSet& bones = bones_of();
     const SkeletonMirror mirror(g, c, bones);
     vertex_tree = std::make_unique<detail::PointTree>(mesh.V);
     std::vector<Cut> kept_cuts;
@@ -1120,8 +1124,7 @@ UnusedSegmentResult remove_unused_segments(const SurfaceMesh& mesh, const Skelet
   // surface (SkeletonMirror::refine_centre_planes with average mode's defaults), and its mirror
   // image across that plane free too. Only computed when a candidate is left.
   if (std::find(survivor.begin(), survivor.end(), 1) != survivor.end() && uo.confirm_on_surface) {
-    const SymmetrizeOptions so;
-    const BoneSet bones = skeleton_bones(g, kg, g.normalization.length_from_unit(so.bone_tolerance));
+    const BoneSet& bones = bones_of();
     const BoneWeights bw = bone_weights(mesh.V, mesh.F, g, bones, so.skinning);
     // The candidates' own surface is left out of the fit: where P runs through a lone limb,
     // that limb is skinned to centre bones and turned the plane towards itself (generated
