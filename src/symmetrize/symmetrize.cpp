@@ -254,8 +254,16 @@ int tip_vertex(const MatX3d& V, const SkeletonGraph& g, const std::vector<int>& 
 // Candidate pairs {i, k} are accepted greedily by their two-way cost, each vertex once, which
 // makes the map an involution wherever both sides are sampled alike; a vertex left over
 // takes its best one-way candidate.
+//
+// Two maps come out. `local` stops after `opt.pairing_rounds` rounds among the K nearest and
+// gives the left-overs their best one-way candidate: the averaging targets use it, since a
+// vertex's nearest image is where its partner's surface is. The returned map continues with
+// `opt.wide_pairing_rounds` rounds of 2K, 4K, … neighbours among the left-overs, so that
+// where the two sides are sampled differently (CGAL man, KIDS) the reported map still pairs
+// nearly every vertex (measured: docs/symmetrize.md).
 std::vector<int> mirror_correspondence(const MatX3d& VS, const MatX3d& NS, const MatX3d& VR, const MatX3d& NR,
-                                       const std::vector<char>& has_mirror, double h, const SymmetrizeOptions& opt) {
+                                       const std::vector<char>& has_mirror, double h, double max_offset,
+                                       const SymmetrizeOptions& opt, std::vector<int>& local) {
   const int nv = static_cast<int>(VS.rows());
   std::vector<int> sym(nv);
   for (int v = 0; v < nv; ++v) sym[v] = v;
@@ -274,12 +282,22 @@ std::vector<int> mirror_correspondence(const MatX3d& VS, const MatX3d& NS, const
   std::vector<char> done(nv, 0);
   std::vector<int> open = mirrored, rows;
   std::vector<double> d2;
+  local = sym;
   // Rounds: vertices left over by one round are matched among themselves in the next.
-  for (int round = 0; round < 4 && open.size() > 1; ++round) {
+  const int rounds = opt.pairing_rounds + opt.wide_pairing_rounds;
+  for (int round = 0; round < rounds; ++round) {
+    if (round == opt.pairing_rounds) {
+      local = sym;
+      for (const int i : mirrored)
+        if (!done[i] && best[i] >= 0) local[i] = best[i];
+    }
+    if (open.size() < 2) continue;
     const detail::PointTree tree(VR, open);
     std::vector<Candidate> candidates;
+    const int wide = std::max(0, round - opt.pairing_rounds + 1);
+    const std::size_t k = static_cast<std::size_t>(opt.neighbours) << std::min(wide, 20);
     for (const int i : open) {
-      tree.knn(VS.row(i).transpose(), static_cast<std::size_t>(opt.neighbours), rows, d2);
+      tree.knn(VS.row(i).transpose(), k, rows, d2);
       double b = std::numeric_limits<double>::infinity();
       for (const int k : rows) {
         const double c = cost(i, k);
@@ -292,17 +310,23 @@ std::vector<int> mirror_correspondence(const MatX3d& VS, const MatX3d& NS, const
     });
     for (const Candidate& c : candidates) {
       if (done[c.i] || done[c.k]) continue;
+      // A wide round pairs only plausible partners (as the targets' max_offset): farther ones
+      // are not a mirror image, and the vertex keeps its nearest image instead.
+      if (wide > 0 && ((VS.row(c.i) - VR.row(c.k)).norm() > max_offset || (VS.row(c.k) - VR.row(c.i)).norm() > max_offset))
+        continue;
       sym[c.i] = c.k, sym[c.k] = c.i;
       done[c.i] = done[c.k] = 1;
     }
     std::vector<int> left;
     for (const int i : open)
       if (!done[i]) left.push_back(i);
-    if (left.size() == open.size()) break;
+    // A local round that pairs nobody would repeat itself: go on to the wide ones.
+    if (left.size() == open.size() && round < opt.pairing_rounds - 1) round = opt.pairing_rounds - 1;
     open.swap(left);
   }
   for (const int i : mirrored)
     if (!done[i] && best[i] >= 0) sym[i] = best[i];
+  if (rounds <= opt.pairing_rounds) local = sym;
   return sym;
 }
 
@@ -326,8 +350,10 @@ SymmetrizeResult symmetrize(const SurfaceMesh& mesh, const SkeletonGraph& skelet
                             const std::vector<EndNodePair>& pairs, const SymmetrizeOptions& opt) {
   Stopwatch total, clock;
   detail::check_symmetrize_inputs(mesh, skeleton, "symmetrize");
-  if (opt.neighbours < 1 || opt.thickness_bins < 1 || opt.bone_tolerance < 0)
-    throw InvalidInput("symmetrize: neighbours and thickness_bins must be >= 1, bone_tolerance >= 0");
+  if (opt.neighbours < 1 || opt.thickness_bins < 1 || opt.bone_tolerance < 0 || opt.pairing_rounds < 1 ||
+      opt.wide_pairing_rounds < 0)
+    throw InvalidInput("symmetrize: neighbours, thickness_bins and pairing_rounds must be >= 1, bone_tolerance and "
+                       "wide_pairing_rounds >= 0");
   if (opt.remove_unused) {
     // Remove first, then average the trimmed shape (ids from here on are the trimmed ones).
     Stopwatch unused_clock;
@@ -487,14 +513,16 @@ SymmetrizeResult symmetrize(const SurfaceMesh& mesh, const SkeletonGraph& skelet
     VR.row(v) = image.transpose();
     NR.row(v) = (M * NS.row(v).transpose()).transpose();
   }
-  r.symmetric_map = mirror_correspondence(VS, NS, VR, NR, has_mirror, mean_edge_length(VS, F), opt);
   const double max_offset = skeleton.normalization.length_from_unit(opt.max_offset);
+  std::vector<int> local_map;
+  r.symmetric_map =
+      mirror_correspondence(VS, NS, VR, NR, has_mirror, mean_edge_length(VS, F), max_offset, opt, local_map);
   MatX3d targets = VS;
   Eigen::VectorXd weight = Eigen::VectorXd::Zero(nv);
   int violations = 0;
   for (int i = 0; i < nv; ++i) {
-    const int j = r.symmetric_map[i];
-    if (r.symmetric_map[j] != i) ++violations;
+    if (r.symmetric_map[r.symmetric_map[i]] != i) ++violations;
+    const int j = local_map[i];
     if (!has_mirror[i] || !has_mirror[j]) continue;
     if ((VS.row(i) - VR.row(j)).norm() > max_offset) continue;  // an implausible correspondence
     targets.row(i) = 0.5 * (VS.row(i) + VR.row(j));

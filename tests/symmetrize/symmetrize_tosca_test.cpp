@@ -59,3 +59,20 @@ TEST_CASE("TOSCA evaluation, all shapes (report)", "[.tosca-eval]") {
                 s.median_error, 100 * violation);
   }
 }
+
+TEST_CASE("KIDS: the symmetric map is a near-involution that agrees with the ground truth", "[symmetrize][tosca][real][slow]") {
+  // The two sides of this 60k-vertex scan are sampled differently: with the pairing rounds
+  // among the 8 nearest alone, 12.3% of the vertices were not in mutual pairs (measured
+  // 2026-12-14). The wide rounds pair them where a plausible partner exists (4.0%), at a cost
+  // of 1.1 points within 0.05 (87.9 → 86.8%, docs/symmetrize.md).
+  const SurfaceMesh mesh = read_mesh(shared_data("meshes/kids/0001.isometry.1.off"));
+  const std::vector<int> gt = read_tosca_full_sym(shared_data("meshes/kids/sym.txt"), mesh.num_vertices());
+  const SkeletonExtractionResult sk = extract_skeleton(mesh);
+  const BackboneResult b = detect_backbone(sk.skeleton, BackboneOptions::recommended());
+  const SymmetrizeResult r = symmetrize(mesh, b.skeleton, b.path, b.pairs);
+  const SymmetryMapScore s = score_symmetric_map(r.mesh, r.symmetric_map, pairs_from_map(gt, 10));
+  WARN("KIDS: " << 100 * s.fraction_within << "% within 0.05, involution violation " << 100 * r.involution_violation << "%");
+  CHECK(involution_violation(r.symmetric_map) == Approx(r.involution_violation));
+  CHECK(r.involution_violation <= 0.05);
+  CHECK(s.fraction_within >= 0.85);
+}

@@ -60,6 +60,15 @@ struct SymmetrizeOptions {
   /// cost = distance / mean edge length + normal_weight · (1 − cos normal angle).
   int neighbours = 8;
   double normal_weight = 2.0;
+  /// Greedy pairing rounds among the K nearest (the vertices one round leaves over are
+  /// paired among themselves in the next); the averaging targets use this map, each vertex
+  /// left over taking its nearest image.
+  int pairing_rounds = 4;
+  /// Further rounds for the reported `symmetric_map` only, with 2K, 4K, … neighbours: where
+  /// the two sides are sampled differently, a left-over vertex's nearest left-over images lie
+  /// beyond the first K (CGAL man.off: 11.4% of the vertices not in mutual pairs with 0 extra
+  /// rounds, 0.6% with 4; docs/symmetrize.md).
+  int wide_pairing_rounds = 4;
   /// A correspondence whose two vertices lie farther apart than this (unit-cube units) after
   /// reflection is not used as a constraint (our stand-in for the paper's spectral
   /// geodesic-consistency pruning; docs/symmetrize.md).
