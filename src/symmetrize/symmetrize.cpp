@@ -296,10 +296,14 @@ std::vector<int> mirror_correspondence(const MatX3d& VS, const MatX3d& NS, const
     std::vector<Candidate> candidates;
     const int wide = std::max(0, round - opt.pairing_rounds + 1);
     const std::size_t k = static_cast<std::size_t>(opt.neighbours) << std::min(wide, 20);
+    bool saturated = false;  // some vertex had all k neighbours within max_offset
     for (const int i : open) {
       tree.knn(VS.row(i).transpose(), k, rows, d2);
+      saturated |= rows.size() == k && d2.back() <= max_offset * max_offset;
       double b = std::numeric_limits<double>::infinity();
-      for (const int k : rows) {
+      for (std::size_t q = 0; q < rows.size(); ++q) {
+        const int k = rows[q];
+        if (wide > 0 && d2[q] > max_offset * max_offset) break;  // sorted: the rest are farther
         const double c = cost(i, k);
         if (round == 0 && c < b) b = c, best[i] = k;
         candidates.push_back({c + cost(k, i), std::min(i, k), std::max(i, k)});
@@ -322,6 +326,10 @@ std::vector<int> mirror_correspondence(const MatX3d& VS, const MatX3d& NS, const
       if (!done[i]) left.push_back(i);
     // A local round that pairs nobody would repeat itself: go on to the wide ones.
     if (left.size() == open.size() && round < opt.pairing_rounds - 1) round = opt.pairing_rounds - 1;
+    // More neighbours would only add candidates beyond max_offset, which a wide round refuses;
+    // and a wide round that paired nobody left vertices whose plausible partners are taken
+    // (the subdivided armadillo: 9.5k left-overs, 88 paired with 2K, none with 4K–16K).
+    if (wide > 0 && (!saturated || left.size() == open.size())) round = rounds;
     open.swap(left);
   }
   for (const int i : mirrored)

@@ -122,7 +122,9 @@ void write_symmetrize_report(const std::string& path, const SymmetrizeResult& r,
                     {"move_joins", options.edits.move_joins},
                     {"equalize_lengths", options.edits.equalize_lengths},
                     {"neighbours", options.neighbours},
-                    {"normal_weight", options.normal_weight}};
+                    {"normal_weight", options.normal_weight},
+                    {"pairing_rounds", options.pairing_rounds},
+                    {"wide_pairing_rounds", options.wide_pairing_rounds}};
   json seconds = {{"unused", r.seconds.unused}, {"correspondence", r.seconds.correspondence}, {"skinning", r.seconds.skinning},
                   {"reflection", r.seconds.reflection},         {"deformation", r.seconds.deformation},
                   {"measures", r.seconds.measures},             {"symmetrize", r.seconds.total}};
