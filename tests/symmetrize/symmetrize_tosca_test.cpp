@@ -75,4 +75,11 @@ TEST_CASE("KIDS: the symmetric map is a near-involution that agrees with the gro
   CHECK(involution_violation(r.symmetric_map) == Approx(r.involution_violation));
   CHECK(r.involution_violation <= 0.05);
   CHECK(s.fraction_within >= 0.85);
+  // The wide rounds complete the reported map only: the averaging's targets, and so the
+  // output shape, are those of the local rounds.
+  SymmetrizeOptions local;
+  local.wide_pairing_rounds = 0;
+  const SymmetrizeResult l = symmetrize(mesh, b.skeleton, b.path, b.pairs, local);
+  CHECK(l.mesh.V == r.mesh.V);
+  CHECK(l.involution_violation > r.involution_violation);
 }

@@ -64,10 +64,11 @@ struct SymmetrizeOptions {
   /// paired among themselves in the next); the averaging targets use this map, each vertex
   /// left over taking its nearest image.
   int pairing_rounds = 4;
-  /// Further rounds for the reported `symmetric_map` only, with 2K, 4K, … neighbours: where
-  /// the two sides are sampled differently, a left-over vertex's nearest left-over images lie
-  /// beyond the first K (CGAL man.off: 11.4% of the vertices not in mutual pairs with 0 extra
-  /// rounds, 0.6% with 4; docs/symmetrize.md).
+  /// Further rounds for the reported `symmetric_map` only, with 2K, 4K, … neighbours and
+  /// partners within `max_offset` both ways: where the two sides are sampled differently, a
+  /// left-over vertex's nearest left-over images lie beyond the first K. Vertices not in
+  /// mutual pairs with 0 / 4 extra rounds: KIDS 12.3% / 4.0%, CGAL man.off 11.4% / 5.6%
+  /// (docs/symmetrize.md). The output shape does not depend on them.
   int wide_pairing_rounds = 4;
   /// A correspondence whose two vertices lie farther apart than this (unit-cube units) after
   /// reflection is not used as a constraint (our stand-in for the paper's spectral
