@@ -74,7 +74,7 @@ TEST_CASE("KIDS: the symmetric map is a near-involution that agrees with the gro
   WARN("KIDS: " << 100 * s.fraction_within << "% within 0.05, involution violation " << 100 * r.involution_violation << "%");
   CHECK(involution_violation(r.symmetric_map) == Approx(r.involution_violation));
   CHECK(r.involution_violation <= 0.05);
-  CHECK(s.fraction_within >= 0.85);
+  CHECK(s.fraction_within >= 0.86);  // 86.8%; pairing implausible partners too gave 85.5%
   // The wide rounds complete the reported map only: the averaging's targets, and so the
   // output shape, are those of the local rounds.
   SymmetrizeOptions local;
