@@ -282,15 +282,17 @@ std::vector<int> mirror_correspondence(const MatX3d& VS, const MatX3d& NS, const
   std::vector<char> done(nv, 0);
   std::vector<int> open = mirrored, rows;
   std::vector<double> d2;
-  local = sym;
+  // The pairs so far, with each vertex left over taking its best one-way candidate.
+  auto completed = [&] {
+    std::vector<int> m = sym;
+    for (const int i : mirrored)
+      if (!done[i] && best[i] >= 0) m[i] = best[i];
+    return m;
+  };
   // Rounds: vertices left over by one round are matched among themselves in the next.
   const int rounds = opt.pairing_rounds + opt.wide_pairing_rounds;
   for (int round = 0; round < rounds; ++round) {
-    if (round == opt.pairing_rounds) {
-      local = sym;
-      for (const int i : mirrored)
-        if (!done[i] && best[i] >= 0) local[i] = best[i];
-    }
+    if (round == opt.pairing_rounds) local = completed();
     if (open.size() < 2) continue;
     const detail::PointTree tree(VR, open);
     std::vector<Candidate> candidates;
@@ -332,10 +334,9 @@ std::vector<int> mirror_correspondence(const MatX3d& VS, const MatX3d& NS, const
     if (wide > 0 && (!saturated || left.size() == open.size())) round = rounds;
     open.swap(left);
   }
-  for (const int i : mirrored)
-    if (!done[i] && best[i] >= 0) sym[i] = best[i];
-  if (rounds <= opt.pairing_rounds) local = sym;
-  return sym;
+  std::vector<int> out = completed();
+  if (opt.wide_pairing_rounds == 0) local = out;
+  return out;
 }
 
 }  // namespace
