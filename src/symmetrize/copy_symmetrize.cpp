@@ -419,6 +419,48 @@ struct Reflection {
   [[nodiscard]] Vec3 apply(const Vec3& x) const { return x - 2.0 * (x - p).dot(n) * n + shift; }
 };
 
+// A copy's mirror plane shifted along its normal onto the torso's own plane. The plane goes
+// through the source's joining node, and the skeletonizer pulls a junction towards the limbs
+// that leave it: on generated humans the arms' join sat 0.015 off the body's plane, so the
+// copy landed 0.03 too deep in the body and came out 6–11% shorter, measured from the body's
+// surface. The shift is the one at which the reflected torso vertices lie nearest the
+// surface (trimmed mean distance from the nearest vertex's tangent plane): a scan over
+// ±`max_shift`, then a finer one. The plane is not turned: a torso as round as a generated
+// figure's does not tell its own plane's direction (measured: docs/symmetrize.md).
+Reflection shift_onto_torso(const MatX3d& V, const MatX3d& N, const detail::PointTree& tree,
+                            const std::vector<int>& torso, const Reflection& R, double max_shift, double trim) {
+  if (torso.size() < 3 || !(max_shift > 0)) return R;
+  std::vector<int> rows;
+  std::vector<double> d2, dist(torso.size());
+  auto cost = [&](double delta) {
+    Reflection P = R;
+    P.p = R.p + delta * R.n;
+    for (std::size_t i = 0; i < torso.size(); ++i) {
+      const Vec3 q = P.apply(V.row(torso[i]).transpose());
+      tree.knn(q, 1, rows, d2);
+      dist[i] = std::abs((q - V.row(rows[0]).transpose()).dot(N.row(rows[0]).transpose()));
+    }
+    const auto keep = std::max<std::size_t>(1, static_cast<std::size_t>(trim * static_cast<double>(dist.size())));
+    std::nth_element(dist.begin(), dist.begin() + static_cast<long>(keep - 1), dist.end());
+    double sum = 0;
+    for (std::size_t i = 0; i < keep; ++i) sum += dist[i];
+    return sum / static_cast<double>(keep);
+  };
+  double best_delta = 0, best = cost(0.0);
+  for (const double step : {0.1 * max_shift, 0.01 * max_shift}) {
+    const double from = best_delta, span = step == 0.1 * max_shift ? max_shift : 0.1 * max_shift;
+    for (int k = -10; k <= 10; ++k) {
+      const double d = from + span * k / 10.0;
+      if (k == 0 || std::abs(d) > max_shift) continue;
+      const double e = cost(d);
+      if (e < best) best = e, best_delta = d;
+    }
+  }
+  Reflection out = R;
+  out.p = R.p + best_delta * R.n;
+  return out;
+}
+
 // The mirrored copy of a region: its faces reflected (and reversed, since the reflection
 // turns orientation), open where the limb was cut; the last row of PV is left for an apex.
 void mirrored_piece(const Work& w, const std::vector<char>& region, const Reflection& R, MatX3d& PV,
@@ -756,6 +798,37 @@ CopyResult copy_symmetrize(const SurfaceMesh& mesh, const SkeletonGraph& skeleto
     }
   r.seconds.regions = clock.seconds();
 
+  // The torso the planes are shifted onto (shift_onto_torso): the vertices of P's nodes
+  // between the outermost joins of the jobs, outside every limb to be copied or synthesized.
+  std::vector<int> torso;
+  std::unique_ptr<detail::PointTree> surface_tree;
+  MatX3d surface_normals;
+  if (opt.torso_shift_radii > 0 && !jobs.empty()) {
+    int lo = static_cast<int>(backbone.size()), hi = -1;
+    for (const Job& o : jobs)
+      for (int s = 0; s < (o.synthesize ? 1 : 2); ++s) {
+        const int at = hs.path_position[o.limb[s].join];
+        if (at >= 0) lo = std::min(lo, at), hi = std::max(hi, at);
+      }
+    std::vector<char> torso_node(static_cast<std::size_t>(g.num_nodes()), 0);
+    for (int i = lo; i <= hi; ++i) torso_node[backbone[static_cast<std::size_t>(i)]] = 1;
+    for (const Job& o : jobs)
+      for (int s = 0; s < (o.synthesize ? 1 : 2); ++s)
+        for (int n = 0; n < g.num_nodes(); ++n)
+          if (o.limb[s].nodes[n]) torso_node[n] = 0;
+    for (int v = 0; v < mesh.num_vertices(); ++v)
+      if (torso_node[vertex_node[v]]) torso.push_back(v);
+    if (!torso.empty()) {
+      surface_tree = std::make_unique<detail::PointTree>(mesh.V);
+      surface_normals = vertex_normals(mesh.V, mesh.F);
+    }
+  }
+  auto torso_plane = [&](const Limb& S, const Reflection& R) {
+    if (torso.empty()) return R;
+    return shift_onto_torso(mesh.V, surface_normals, *surface_tree, torso, R, opt.torso_shift_radii * g.radius[S.join],
+                            opt.torso_trim);
+  };
+
   // Surgery, one limb at a time on the current surface.
   clock.restart();
   Work w = work_of(mesh);
@@ -830,6 +903,7 @@ CopyResult copy_symmetrize(const SurfaceMesh& mesh, const SkeletonGraph& skeleto
     Reflection R;
     R.p = pos(g, S.join);
     R.n = normal_at(S.join);
+    if (opt.torso_shift_radii > 0) R = torso_plane(S, R);
     MatX3d PV;
     std::vector<Tri> PF;
     std::vector<int> piece_copy_of;

@@ -105,13 +105,58 @@ std::vector<Vec3> positions(const SurfaceMesh& m, const std::vector<int>& ids, b
   return out;
 }
 
+
+// A limb's length as a user measures it on a surface, with no vertex bookkeeping: the
+// geodesic from the body (the generator's torso tube, 1.15 spine radii, where limbs leave
+// it) to the farthest vertex of the limb, the limb being the piece of surface outside the
+// tube whose farthest vertex lies nearest `tip_near`.
+double length_from_body(const SurfaceMesh& m, const Figure& f, const Vec3& tip_near) {
+  const int n = m.num_vertices();
+  std::vector<char> body(static_cast<std::size_t>(n), 0);
+  std::vector<int> sources;
+  for (int v = 0; v < n; ++v) {
+    const Vec3 p = m.V.row(v).transpose();
+    double best = std::numeric_limits<double>::infinity(), radius = 0;
+    for (std::size_t k = 0; k + 1 < f.spine.size(); ++k) {
+      const Vec3 a = f.spine[k], b = f.spine[k + 1];
+      const double t = std::clamp((p - a).dot(b - a) / (b - a).squaredNorm(), 0.0, 1.0);
+      const double d = (p - (a + t * (b - a))).norm();
+      if (d < best) best = d, radius = f.spine_radius[k] + t * (f.spine_radius[k + 1] - f.spine_radius[k]);
+    }
+    if (best <= 1.15 * radius) body[v] = 1, sources.push_back(v);
+  }
+  const std::vector<double> D = mesh_geodesic_from(m, sources);
+  std::vector<std::vector<int>> adj(static_cast<std::size_t>(n));
+  for (int i = 0; i < m.num_faces(); ++i)
+    for (int k = 0; k < 3; ++k) adj[m.F(i, k)].push_back(m.F(i, (k + 1) % 3)), adj[m.F(i, (k + 1) % 3)].push_back(m.F(i, k));
+  std::vector<char> seen(static_cast<std::size_t>(n), 0);
+  double length = 0, nearest = std::numeric_limits<double>::infinity();
+  for (int s = 0; s < n; ++s) {
+    if (body[s] || seen[s]) continue;
+    int tip = s;
+    std::vector<int> stack{s};
+    seen[s] = 1;
+    while (!stack.empty()) {
+      const int v = stack.back();
+      stack.pop_back();
+      if (D[v] > D[tip]) tip = v;
+      for (const int w : adj[v])
+        if (!body[w] && !seen[w]) seen[w] = 1, stack.push_back(w);
+    }
+    const double d = (m.V.row(tip).transpose() - tip_near).norm();
+    if (d < nearest) nearest = d, length = D[tip];
+  }
+  return length;
+}
+
 }  // namespace
 
 // KNOWN FAILING (hidden tag, docs/symmetrize.md "Copy mode: limits"): on seeds 1-3 the arm is
 // now synthesized (one per figure; closed, manifold, no self-intersection, maps consistent),
 // but it lies 0.06-0.16 from the x = 0 mirror of its partner (the plane estimated from the
 // posed legs turns 4-10° about the spine), so the length measured at the ground-truth mirror
-// positions is 0.87-0.90 of the partner's. Kept as the acceptance test to make pass.
+// positions is 0.91-0.93 of the partner's (measured from the body's surface instead, 1.01-1.03:
+// the test below). Kept as the acceptance test to make pass.
 TEST_CASE("copy mode synthesizes a missing arm with its partner's length", "[copy][generated][slow][.known-failing]") {
   int solved_figures = 0;
   for (std::uint32_t seed = 1; seed <= 3; ++seed) {
@@ -157,9 +202,9 @@ TEST_CASE("copy mode synthesizes a missing arm with its partner's length", "[cop
 }
 
 // KNOWN FAILING (hidden tag, docs/symmetrize.md "Copy mode: limits"): the copies lie within
-// 0.020-0.032 of the x = 0 mirror of the source (tip radius 0.032), but lengths measured at
-// the ground-truth mirror positions are 0.89-0.96 of the source's (the estimated plane is
-// turned by a few degrees). Kept as the acceptance test to make pass.
+// 0.012-0.026 of the x = 0 mirror of the source (tip radius 0.032), but lengths measured at
+// the ground-truth mirror positions are 0.95-1.00 of the source's (the estimated plane is
+// turned by a few degrees; the legs' by 4-11°). Kept as the acceptance test to make pass.
 TEST_CASE("copy --from left gives the right limbs the left limbs' length", "[copy][generated][slow][.known-failing]") {
   int solved_figures = 0;
   for (std::uint32_t seed = 1; seed <= 2; ++seed) {
@@ -208,6 +253,42 @@ TEST_CASE("copy --from left gives the right limbs the left limbs' length", "[cop
     }
   }
   CHECK(solved_figures >= 1);
+}
+
+// The length a copy shows on the output, measured from the body's surface with no vertex
+// bookkeeping (length_from_body), against its source's. Before the copy planes were shifted
+// onto the torso (CopyOptions::torso_shift_radii), the arms' copies sat 0.03 too deep in the
+// body and came out 6-11% short; now 0.1-3.6% (docs/symmetrize.md, copy mode). Where they lie
+// round the body is not asserted here (the known-failing tests above).
+TEST_CASE("copy mode: a copied or synthesized limb leaves the body as its source does", "[copy][generated][slow]") {
+  for (const bool missing_arm : {true, false})
+    for (std::uint32_t seed = 1; seed <= 2; ++seed) {
+      FigureOptions fo = human_preset(seed);
+      CopyOptions co;
+      if (missing_arm) fo.remove_limbs = {0};  // the left arm; its partner is limb 1
+      else co.from = CopySource::Left;
+      const Figure f = make_figure(fo);
+      const CopyRun c = run_copy(f.mesh, co);
+      if (!solved(f, c.backbone)) continue;
+      for (const auto& w : c.result.warnings) WARN(w);
+      int measured = 0;
+      for (const Limb& source : f.limbs) {
+        if (source.kind != LimbKind::Paired) continue;
+        const bool copied = missing_arm ? source.id == 1 : source.left;
+        if (!copied) continue;
+        const Vec3 image = mirror_x(source.tip);
+        const double before = length_from_body(f.mesh, f, source.tip);
+        const double kept = length_from_body(c.result.mesh, f, source.tip);
+        const double copy = length_from_body(c.result.mesh, f, image);
+        INFO((missing_arm ? "missing arm" : "--from left") << ", seed " << seed << ", limb " << source.id);
+        WARN((missing_arm ? "missing arm" : "--from left") << ", seed " << seed << ", limb " << source.id << ": source "
+                                                           << kept << ", copy " << copy << " (ratio " << copy / kept << ")");
+        CHECK(kept == Approx(before).epsilon(0.005));  // the source is kept
+        CHECK(std::abs(copy / kept - 1.0) <= 0.04);
+        ++measured;
+      }
+      CHECK(measured == (missing_arm ? 1 : 2));
+    }
 }
 
 TEST_CASE("copy mode on a real mesh gives a closed manifold", "[copy][real][slow]") {

@@ -61,6 +61,11 @@ struct CopyOptions {
   /// The backbone direction a pair's mirror plane must contain is taken over at least this
   /// many joining-node radii on either side of the pair's joins (one edge is junction noise).
   double tangent_window_radii = 1.0;
+  /// Each copy's mirror plane (through the source's joining node) is shifted along its normal,
+  /// by up to this many joining-node radii, to where the torso between the joins mirrors onto
+  /// itself: skeleton junctions sit off the body's plane, towards their limbs. 0 = off.
+  double torso_shift_radii = 0.5;
+  double torso_trim = 0.8;  ///< fraction of the torso vertices kept (the nearest) in that fit
   ProgressCallback progress;  ///< stage "copy", once per limb
 };
 
