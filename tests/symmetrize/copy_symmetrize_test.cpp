@@ -109,8 +109,13 @@ std::vector<Vec3> positions(const SurfaceMesh& m, const std::vector<int>& ids, b
 // A limb's length as a user measures it on a surface, with no vertex bookkeeping: the
 // geodesic from the body (the generator's torso tube, 1.15 spine radii, where limbs leave
 // it) to the farthest vertex of the limb, the limb being the piece of surface outside the
-// tube whose farthest vertex lies nearest `tip_near`.
-double length_from_body(const SurfaceMesh& m, const Figure& f, const Vec3& tip_near) {
+// tube whose farthest vertex lies nearest `tip_near`. Arms only: below the spine's end the two
+// legs of a generated human can share one piece of surface outside the tube.
+struct BodyLength {
+  double length = 0;
+  int tip = -1;  // the limb's farthest vertex
+};
+BodyLength length_from_body(const SurfaceMesh& m, const Figure& f, const Vec3& tip_near) {
   const int n = m.num_vertices();
   std::vector<char> body(static_cast<std::size_t>(n), 0);
   std::vector<int> sources;
@@ -130,7 +135,8 @@ double length_from_body(const SurfaceMesh& m, const Figure& f, const Vec3& tip_n
   for (int i = 0; i < m.num_faces(); ++i)
     for (int k = 0; k < 3; ++k) adj[m.F(i, k)].push_back(m.F(i, (k + 1) % 3)), adj[m.F(i, (k + 1) % 3)].push_back(m.F(i, k));
   std::vector<char> seen(static_cast<std::size_t>(n), 0);
-  double length = 0, nearest = std::numeric_limits<double>::infinity();
+  BodyLength out;
+  double nearest = std::numeric_limits<double>::infinity();
   for (int s = 0; s < n; ++s) {
     if (body[s] || seen[s]) continue;
     int tip = s;
@@ -144,9 +150,9 @@ double length_from_body(const SurfaceMesh& m, const Figure& f, const Vec3& tip_n
         if (!body[w] && !seen[w]) seen[w] = 1, stack.push_back(w);
     }
     const double d = (m.V.row(tip).transpose() - tip_near).norm();
-    if (d < nearest) nearest = d, length = D[tip];
+    if (d < nearest) nearest = d, out = {D[tip], tip};
   }
-  return length;
+  return out;
 }
 
 }  // namespace
@@ -272,22 +278,23 @@ TEST_CASE("copy mode: a copied or synthesized limb leaves the body as its source
       if (!solved(f, c.backbone)) continue;
       for (const auto& w : c.result.warnings) WARN(w);
       int measured = 0;
-      for (const Limb& source : f.limbs) {
-        if (source.kind != LimbKind::Paired) continue;
-        const bool copied = missing_arm ? source.id == 1 : source.left;
-        if (!copied) continue;
-        const Vec3 image = mirror_x(source.tip);
-        const double before = length_from_body(f.mesh, f, source.tip);
-        const double kept = length_from_body(c.result.mesh, f, source.tip);
-        const double copy = length_from_body(c.result.mesh, f, image);
-        INFO((missing_arm ? "missing arm" : "--from left") << ", seed " << seed << ", limb " << source.id);
-        WARN((missing_arm ? "missing arm" : "--from left") << ", seed " << seed << ", limb " << source.id << ": source "
-                                                           << kept << ", copy " << copy << " (ratio " << copy / kept << ")");
-        CHECK(kept == Approx(before).epsilon(0.005));  // the source is kept
-        CHECK(std::abs(copy / kept - 1.0) <= 0.04);
+      for (const int id : {0, 1}) {  // the arms
+        const Limb* source = f.limb(id);
+        if (source == nullptr || (missing_arm ? id != 1 : !source->left)) continue;
+        const Vec3 image = mirror_x(source->tip);
+        const BodyLength before = length_from_body(f.mesh, f, source->tip);
+        const BodyLength kept = length_from_body(c.result.mesh, f, source->tip);
+        const BodyLength copy = length_from_body(c.result.mesh, f, image);
+        const double ratio = copy.length / kept.length;
+        INFO((missing_arm ? "missing arm" : "--from left") << ", seed " << seed << ", limb " << id);
+        WARN((missing_arm ? "missing arm" : "--from left") << ", seed " << seed << ", limb " << id << ": source "
+                                                           << kept.length << ", copy " << copy.length << " (ratio " << ratio << ")");
+        CHECK(kept.tip != copy.tip);                                 // two limbs measured
+        CHECK(kept.length == Approx(before.length).epsilon(0.005));  // the source is kept
+        CHECK(std::abs(ratio - 1.0) <= 0.04);
         ++measured;
       }
-      CHECK(measured == (missing_arm ? 1 : 2));
+      CHECK(measured == 1);
     }
 }
 
