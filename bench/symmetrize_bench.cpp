@@ -55,8 +55,9 @@ int main(int argc, char** argv) {
              {"armadillo.off x4 (subdivided)", "x4:" + shared + "/meshes/cgal/armadillo.off"}};
   }
   std::puts("| mesh | V | F | symmetrize (median) | of which: unused segments | correspondence | skinning | reflection "
-            "| deformation | measures | Cholesky factor+solve of Δ | ratio | pairs |");
-  std::puts("|---|---|---|---|---|---|---|---|---|---|---|---|---|");
+            "| deformation | measures | Cholesky factor+solve of Δ | ratio | pairs | deformation solver | "
+            "symmetrize with SimplicialLDLT |");
+  std::puts("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
   for (const auto& [name, path] : cases) {
     SurfaceMesh mesh;
     try {
@@ -67,8 +68,11 @@ int main(int argc, char** argv) {
     }
     const SkeletonExtractionResult sk = extract_skeleton(mesh);
     const BackboneResult b = detect_backbone(sk.skeleton, BackboneOptions::recommended());
-    std::vector<double> total, unused, corr, skin, refl, deform, meas, chol;
+    std::vector<double> total, unused, corr, skin, refl, deform, meas, chol, simplicial;
     std::size_t pairs = 0;
+    std::string solver;
+    SymmetrizeOptions with_simplicial;
+    with_simplicial.laplacian.solver = LaplacianSolver::Simplicial;
     for (int r = 0; r < runs; ++r) {
       const SymmetrizeResult s = symmetrize(mesh, b.skeleton, b.path, b.pairs);
       total.push_back(s.seconds.total), unused.push_back(s.seconds.unused);
@@ -76,12 +80,15 @@ int main(int argc, char** argv) {
       skin.push_back(s.seconds.skinning), refl.push_back(s.seconds.reflection);
       deform.push_back(s.seconds.deformation), meas.push_back(s.seconds.measures);
       pairs = s.pairs.size();
+      solver = s.laplacian.solver;
       chol.push_back(cholesky_seconds(mesh));
+      simplicial.push_back(symmetrize(mesh, b.skeleton, b.path, b.pairs, with_simplicial).seconds.total);
     }
-    std::printf("| %s | %d | %d | **%.2f** | %.3f | %.3f | %.2f | %.2f | %.2f | %.2f | %.2f | %.1f× | %zu |\n",
+    std::printf("| %s | %d | %d | **%.2f** | %.3f | %.3f | %.2f | %.2f | %.2f | %.2f | %.2f | %.1f× | %zu | %s | %.2f |\n",
                 name.c_str(), mesh.num_vertices(), mesh.num_faces(), median(total), median(unused), median(corr),
                 median(skin), median(refl),
-                median(deform), median(meas), median(chol), median(total) / median(chol), pairs);
+                median(deform), median(meas), median(chol), median(total) / median(chol), pairs, solver.c_str(),
+                median(simplicial));
     std::fflush(stdout);
   }
   return 0;

@@ -8,6 +8,7 @@ packages=(
   libeigen3-dev          # linear algebra (public headers)
   libopenmesh-dev        # decimation of large meshes
   libnanoflann-dev       # k-d trees
+  libsuitesparse-dev libopenblas-dev  # CHOLMOD + an optimized BLAS: the deformation's factorization (README)
   libcli11-dev           # command-line parsing (tools)
   nlohmann-json3-dev     # JSON reports and skeleton files
   catch2                 # tests (Catch2 v2)

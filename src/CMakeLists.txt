@@ -14,6 +14,22 @@ target_link_libraries(skelsym
   PRIVATE CGAL::CGAL CGAL::Eigen3_support OpenMeshCore OpenMeshTools nanoflann::nanoflann
           $<BUILD_INTERFACE:skelsym_warnings>)
 
+# CHOLMOD (SuiteSparse) for the deformation's normal equations, when present: Debian 12's
+# SuiteSparse 5 has no CMake package, so it is found by header and library.
+option(SKELSYM_WITH_CHOLMOD "Use CHOLMOD's supernodal Cholesky for the Laplacian deformation if found" ON)
+if(SKELSYM_WITH_CHOLMOD)
+  find_path(SKELSYM_CHOLMOD_INCLUDE_DIR cholmod.h PATH_SUFFIXES suitesparse)
+  find_library(SKELSYM_CHOLMOD_LIBRARY cholmod)
+  if(SKELSYM_CHOLMOD_INCLUDE_DIR AND SKELSYM_CHOLMOD_LIBRARY)
+    message(STATUS "skelsym: CHOLMOD found (${SKELSYM_CHOLMOD_LIBRARY})")
+    target_include_directories(skelsym SYSTEM PRIVATE ${SKELSYM_CHOLMOD_INCLUDE_DIR})
+    target_link_libraries(skelsym PRIVATE ${SKELSYM_CHOLMOD_LIBRARY})
+    target_compile_definitions(skelsym PRIVATE SKELSYM_HAVE_CHOLMOD)
+  else()
+    message(STATUS "skelsym: CHOLMOD not found; the deformation uses Eigen's SimplicialLDLT")
+  endif()
+endif()
+
 find_package(nlohmann_json REQUIRED CONFIG)
 add_subdirectory(core)
 add_subdirectory(io)

@@ -10,6 +10,13 @@
 #include "skelsym/core/exceptions.h"
 #include "skelsym/core/stopwatch.h"
 
+#ifdef SKELSYM_HAVE_CHOLMOD
+#include <Eigen/CholmodSupport>
+// OpenBLAS's thread control, if OpenBLAS is the BLAS that CHOLMOD was loaded with (a weak
+// reference: null under another BLAS).
+extern "C" void openblas_set_num_threads(int) __attribute__((weak));
+#endif
+
 namespace skelsym {
 namespace {
 
@@ -26,6 +33,31 @@ struct SymmetricPatternAmd {
     Eigen::internal::minimum_degree_ordering(work, perm);
   }
 };
+
+#ifdef SKELSYM_HAVE_CHOLMOD
+// CHOLMOD's supernodal Cholesky with AMD ordering only (its default also tries METIS on
+// denser factors, which costs more analysis than it saves here).
+struct AmdSupernodal : Eigen::CholmodSupernodalLLT<Eigen::SparseMatrix<double>> {
+  AmdSupernodal() {
+    cholmod().nmethods = 1;
+    cholmod().method[0].ordering = CHOLMOD_AMD;
+  }
+};
+
+// The supernodal factor pays off only on large meshes and with an optimized BLAS: under
+// OpenBLAS (one thread) it factors ΔᵀΔ + W 1.4 times faster than SimplicialLDLT at 104k
+// vertices and 5 times at 416k, but 1.3–1.8 times slower at 10k–70k, and under the
+// reference BLAS it is slower (docs/benchmarks.md). OpenBLAS is pinned to one thread: its
+// results depend on the thread count, and the output must not depend on the machine's.
+bool use_cholmod() {
+  static const bool ok = [] {
+    if (openblas_set_num_threads == nullptr) return false;
+    openblas_set_num_threads(1);
+    return true;
+  }();
+  return ok;
+}
+#endif
 
 }  // namespace
 
@@ -71,14 +103,36 @@ MatX3d laplacian_deform(const MatX3d& V, const MatX3i& F, const MatX3d& targets,
   Eigen::VectorXd w = weights.array() + opt.regularization;
   for (long i = 0; i < n; ++i) A.coeffRef(i, i) += w[i];
   A.makeCompressed();
-  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>, Eigen::Lower, SymmetricPatternAmd> solver(A);
-  if (solver.info() != Eigen::Success) throw SolverError("laplacian_deform: factorization failed");
-  const double factor_seconds = clock.seconds();
-  clock.restart();
   const Eigen::MatrixXd rhs = opt.w_L * (D * delta) + w.asDiagonal() * Eigen::MatrixXd(targets);
-  const Eigen::MatrixXd X = solver.solve(rhs);
-  if (solver.info() != Eigen::Success || !X.allFinite()) throw SolverError("laplacian_deform: solve failed");
-  if (stats) *stats = {factor_seconds, clock.seconds(), A.nonZeros()};
+  double factor_seconds = 0.0;
+  const char* solver_name = "eigen-simplicial-ldlt";
+  // Factors A, then solves for x, y, z; an empty result when either step fails.
+  auto solve_with = [&](auto& solver) {
+    solver.compute(A);
+    if (solver.info() != Eigen::Success) return Eigen::MatrixXd();
+    factor_seconds = clock.seconds();
+    clock.restart();
+    Eigen::MatrixXd X = solver.solve(rhs);
+    if (solver.info() != Eigen::Success || !X.allFinite()) return Eigen::MatrixXd();
+    return X;
+  };
+  Eigen::MatrixXd X;
+#ifdef SKELSYM_HAVE_CHOLMOD
+  // A plain Cholesky needs every pivot positive; where rounding makes one vanish (large free
+  // regions carry only the 1e-8 regularization), LDLᵀ below takes over.
+  if ((opt.solver == LaplacianSolver::Supernodal || (opt.solver == LaplacianSolver::Auto && n >= opt.supernodal_above_vertices)) &&
+      use_cholmod()) {
+    AmdSupernodal solver;
+    X = solve_with(solver);
+    if (X.size() != 0) solver_name = "cholmod-supernodal";
+  }
+#endif
+  if (X.size() == 0) {
+    Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>, Eigen::Lower, SymmetricPatternAmd> solver;
+    X = solve_with(solver);
+    if (X.size() == 0) throw SolverError("laplacian_deform: factorization or solve failed");
+  }
+  if (stats) *stats = {factor_seconds, clock.seconds(), A.nonZeros(), solver_name};
   return X;
 }
 

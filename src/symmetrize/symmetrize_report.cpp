@@ -111,6 +111,7 @@ void write_symmetrize_report(const std::string& path, const SymmetrizeResult& r,
   doc["constrained_vertices"] = r.constrained_vertices;
   doc["untangled_faces"] = r.untangled_faces;
   doc["involution_violation"] = r.involution_violation;
+  doc["deformation_solver"] = r.laplacian.solver;
   doc["options"] = {{"w_L", options.laplacian.w_L},
                     {"bone_tolerance", options.bone_tolerance},
                     {"equalize_thickness", options.equalize_thickness},

@@ -16,18 +16,34 @@ namespace skelsym {
 /// \throw InvalidInput on an out-of-range index.
 Eigen::SparseMatrix<double> cotangent_laplacian(const MatX3d& V, const MatX3i& F);
 
+/// Sparse Cholesky used by `laplacian_deform`.
+enum class LaplacianSolver {
+  Auto,        ///< Supernodal from `supernodal_above_vertices` vertices on, else Simplicial
+  Simplicial,  ///< Eigen's SimplicialLDLT (AMD ordering)
+  /// CHOLMOD's supernodal Cholesky (AMD ordering), when skelsym was built with CHOLMOD and
+  /// OpenBLAS is the BLAS it runs on; else, or if a pivot vanishes, Simplicial.
+  Supernodal,
+};
+
 /// Parameters of `laplacian_deform`.
 struct LaplacianOptions {
   double w_L = 0.6;  ///< SIS §5.2: weight of the Laplacian coordinates (1 keeps all detail)
   /// Added to every constraint weight, so that vertices without a constraint still keep the
   /// system definite; small enough not to pull them.
   double regularization = 1e-8;
+  /// Which factorization. Both give the same solution up to rounding (measured: 1e-11 of
+  /// the model's size), so outputs can differ in the last bits between builds.
+  LaplacianSolver solver = LaplacianSolver::Auto;
+  /// Auto's switch: measured on this machine, the supernodal factor is 1.3–1.8 times slower
+  /// at 10k–70k vertices and 1.4 / 5 times faster at 104k / 416k (docs/benchmarks.md).
+  long supernodal_above_vertices = 80000;
 };
 
 /// What the solve took.
 struct LaplacianStats {
   double factor_seconds = 0.0, solve_seconds = 0.0;
   long nonzeros = 0;  ///< of the normal matrix ΔᵀΔ + diag(W)
+  const char* solver = "";  ///< "cholmod-supernodal" or "eigen-simplicial-ldlt"
 };
 
 /// Solves SIS Eq. 4 with Δ and L = Δ·V taken on `V` itself.
