@@ -1,0 +1,83 @@
+// Laplacian deformation (SIS Eq. 4): what the solve must give whichever sparse Cholesky runs it.
+#include <catch2/catch.hpp>
+
+#include <string>
+
+#include "skelsym/core/exceptions.h"
+#include "skelsym/core/normalization.h"
+#include "skelsym/io/mesh_io.h"
+#include "skelsym/symmetrize/laplacian.h"
+#include "support/data_paths.h"
+
+using namespace skelsym;
+
+namespace {
+
+// Targets: the mesh moved by a smooth wave, constrained on two of every three vertices.
+struct Problem {
+  SurfaceMesh mesh;
+  MatX3d targets;
+  Eigen::VectorXd weights;
+};
+
+Problem wave(const std::string& file) {
+  Problem p;
+  p.mesh = read_mesh(skelsym::test::shared_data(file));
+  const double d = bounding_box_diagonal(p.mesh.V);
+  p.targets = p.mesh.V;
+  p.weights = Eigen::VectorXd::Constant(p.mesh.num_vertices(), 0.5);
+  for (int i = 0; i < p.mesh.num_vertices(); ++i) {
+    p.targets(i, 0) += 0.02 * d * std::sin(7.0 * p.mesh.V(i, 1) / d);
+    if (i % 3 == 0) p.weights[i] = 0.0;
+  }
+  return p;
+}
+
+}  // namespace
+
+TEST_CASE("the supernodal and the simplicial factorization give the same deformation", "[symmetrize][laplacian]") {
+  const Problem p = wave("meshes/cgal/homer.off");
+  LaplacianOptions simplicial, supernodal;
+  simplicial.solver = LaplacianSolver::Simplicial;
+  supernodal.solver = LaplacianSolver::Supernodal;
+  LaplacianStats s0, s1;
+  const MatX3d X0 = laplacian_deform(p.mesh.V, p.mesh.F, p.targets, p.weights, simplicial, &s0);
+  const MatX3d X1 = laplacian_deform(p.mesh.V, p.mesh.F, p.targets, p.weights, supernodal, &s1);
+  CHECK(std::string(s0.solver) == "eigen-simplicial-ldlt");
+  // Supernodal falls back to the simplicial factor without CHOLMOD or OpenBLAS (a build
+  // option), so either name is right; CI's build has both.
+  const std::string used = s1.solver;
+  CHECK((used == "cholmod-supernodal" || used == "eigen-simplicial-ldlt"));
+  WARN("supernodal request solved by " << used);
+  const double d = bounding_box_diagonal(p.mesh.V);
+  CHECK((X0 - X1).cwiseAbs().maxCoeff() <= 1e-9 * d);
+  // The solve moved the shape towards the targets (so agreeing is not trivial).
+  CHECK((X0 - p.mesh.V).cwiseAbs().maxCoeff() >= 0.005 * d);
+  // The same call twice gives the same bits.
+  const MatX3d X2 = laplacian_deform(p.mesh.V, p.mesh.F, p.targets, p.weights, supernodal);
+  CHECK(X2 == X1);
+}
+
+TEST_CASE("Auto switches to the supernodal factorization only on large meshes", "[symmetrize][laplacian]") {
+  const Problem p = wave("meshes/cgal/homer.off");
+  LaplacianOptions o;  // Auto
+  LaplacianStats small, large;
+  laplacian_deform(p.mesh.V, p.mesh.F, p.targets, p.weights, o, &small);
+  CHECK(std::string(small.solver) == "eigen-simplicial-ldlt");  // 4930 vertices, below the switch
+  o.supernodal_above_vertices = 1000;
+  const MatX3d X = laplacian_deform(p.mesh.V, p.mesh.F, p.targets, p.weights, o, &large);
+  LaplacianOptions forced;
+  forced.solver = LaplacianSolver::Supernodal;
+  LaplacianStats f;
+  const MatX3d Y = laplacian_deform(p.mesh.V, p.mesh.F, p.targets, p.weights, forced, &f);
+  CHECK(std::string(large.solver) == std::string(f.solver));
+  CHECK(X == Y);
+}
+
+TEST_CASE("laplacian_deform refuses mismatched or negative input", "[symmetrize][laplacian]") {
+  const Problem p = wave("meshes/cgal/homer.off");
+  Eigen::VectorXd negative = p.weights;
+  negative[3] = -1.0;
+  CHECK_THROWS_AS(laplacian_deform(p.mesh.V, p.mesh.F, p.targets, negative), InvalidInput);
+  CHECK_THROWS_AS(laplacian_deform(p.mesh.V, p.mesh.F, p.targets.topRows(10), p.weights), InvalidInput);
+}
