@@ -447,8 +447,8 @@ Reflection shift_onto_torso(const MatX3d& V, const MatX3d& N, const detail::Poin
     return sum / static_cast<double>(keep);
   };
   double best_delta = 0, best = cost(0.0);
-  for (const double step : {0.1 * max_shift, 0.01 * max_shift}) {
-    const double from = best_delta, span = step == 0.1 * max_shift ? max_shift : 0.1 * max_shift;
+  for (const double span : {max_shift, 0.1 * max_shift}) {  // steps of a tenth of the span
+    const double from = best_delta;
     for (int k = -10; k <= 10; ++k) {
       const double d = from + span * k / 10.0;
       if (k == 0 || std::abs(d) > max_shift) continue;
@@ -679,9 +679,10 @@ CopyResult copy_symmetrize(const SurfaceMesh& mesh, const SkeletonGraph& skeleto
   Stopwatch total, clock;
   detail::check_symmetrize_inputs(mesh, skeleton_in, "copy_symmetrize");
   if (!(opt.body_radius_factor > 1.0) || !(opt.cap_depth_radii > 0) || !(opt.min_lateral_fraction >= 0) ||
-      !(opt.free_tip_radii >= 0) || !(opt.auto_area_tolerance >= 0))
-    throw InvalidInput("copy_symmetrize: body_radius_factor must be > 1, cap_depth_radii > 0, the other "
-                       "fractions >= 0");
+      !(opt.free_tip_radii >= 0) || !(opt.auto_area_tolerance >= 0) || !(opt.torso_shift_radii >= 0) ||
+      !(opt.torso_trim > 0 && opt.torso_trim <= 1))
+    throw InvalidInput("copy_symmetrize: body_radius_factor must be > 1, cap_depth_radii > 0, torso_trim in (0, 1], "
+                       "the other fractions >= 0");
 
   CopyResult r;
   report_progress(opt.progress, "copy", 0);
@@ -817,7 +818,7 @@ CopyResult copy_symmetrize(const SurfaceMesh& mesh, const SkeletonGraph& skeleto
         for (int n = 0; n < g.num_nodes(); ++n)
           if (o.limb[s].nodes[n]) torso_node[n] = 0;
     for (int v = 0; v < mesh.num_vertices(); ++v)
-      if (torso_node[vertex_node[v]]) torso.push_back(v);
+      if (vertex_node[v] >= 0 && torso_node[vertex_node[v]]) torso.push_back(v);
     if (!torso.empty()) {
       surface_tree = std::make_unique<detail::PointTree>(mesh.V);
       surface_normals = vertex_normals(mesh.V, mesh.F);

@@ -353,6 +353,12 @@ TEST_CASE("copy mode refuses bad input with a message", "[copy]") {
   CopyOptions bad;
   bad.body_radius_factor = 0.5;
   CHECK_THROWS_AS(copy_symmetrize(mesh, b.skeleton, b.path, b.pairs, bad), InvalidInput);
+  CopyOptions bad_trim;
+  bad_trim.torso_trim = 0.0;
+  CHECK_THROWS_AS(copy_symmetrize(mesh, b.skeleton, b.path, b.pairs, bad_trim), InvalidInput);
+  CopyOptions bad_shift;
+  bad_shift.torso_shift_radii = -1.0;
+  CHECK_THROWS_AS(copy_symmetrize(mesh, b.skeleton, b.path, b.pairs, bad_shift), InvalidInput);
 }
 
 TEST_CASE("count_self_intersections finds a crossing", "[copy][mesh]") {
