@@ -15,6 +15,7 @@
 // OpenBLAS's thread control, if OpenBLAS is the BLAS that CHOLMOD was loaded with (a weak
 // reference: null under another BLAS).
 extern "C" void openblas_set_num_threads(int) __attribute__((weak));
+extern "C" int openblas_get_num_threads() __attribute__((weak));
 #endif
 
 namespace skelsym {
@@ -47,16 +48,22 @@ struct AmdSupernodal : Eigen::CholmodSupernodalLLT<Eigen::SparseMatrix<double>> 
 // The supernodal factor pays off only on large meshes and with an optimized BLAS: under
 // OpenBLAS (one thread) it factors ΔᵀΔ + W 1.4 times faster than SimplicialLDLT at 104k
 // vertices and 5 times at 416k, but 1.3–1.8 times slower at 10k–70k, and under the
-// reference BLAS it is slower (docs/benchmarks.md). OpenBLAS is pinned to one thread: its
-// results depend on the thread count, and the output must not depend on the machine's.
-bool use_cholmod() {
-  static const bool ok = [] {
-    if (openblas_set_num_threads == nullptr) return false;
-    openblas_set_num_threads(1);
-    return true;
-  }();
-  return ok;
-}
+// reference BLAS it is slower (docs/benchmarks.md).
+bool use_cholmod() { return openblas_set_num_threads != nullptr && openblas_get_num_threads != nullptr; }
+
+// OpenBLAS on one thread while it serves the factorization: its results depend on the thread
+// count, and the output must not depend on the machine's. The caller's setting comes back
+// afterwards, so that a program linking skelsym keeps its own BLAS threads.
+class OneBlasThread {
+ public:
+  OneBlasThread() : before_(openblas_get_num_threads()) { openblas_set_num_threads(1); }
+  ~OneBlasThread() { openblas_set_num_threads(before_); }
+  OneBlasThread(const OneBlasThread&) = delete;
+  OneBlasThread& operator=(const OneBlasThread&) = delete;
+
+ private:
+  int before_;
+};
 #endif
 
 }  // namespace
@@ -122,6 +129,7 @@ MatX3d laplacian_deform(const MatX3d& V, const MatX3i& F, const MatX3d& targets,
   // regions carry only the 1e-8 regularization), LDLᵀ below takes over.
   if ((opt.solver == LaplacianSolver::Supernodal || (opt.solver == LaplacianSolver::Auto && n >= opt.supernodal_above_vertices)) &&
       use_cholmod()) {
+    const OneBlasThread one_thread;
     AmdSupernodal solver;
     X = solve_with(solver);
     if (X.size() != 0) solver_name = "cholmod-supernodal";

@@ -11,6 +11,10 @@
 
 using namespace skelsym;
 
+// OpenBLAS's thread control when OpenBLAS is loaded (through CHOLMOD); null otherwise.
+extern "C" void openblas_set_num_threads(int) __attribute__((weak));
+extern "C" int openblas_get_num_threads() __attribute__((weak));
+
 namespace {
 
 // Targets: the mesh moved by a smooth wave, constrained on two of every three vertices.
@@ -72,6 +76,25 @@ TEST_CASE("Auto switches to the supernodal factorization only on large meshes", 
   const MatX3d Y = laplacian_deform(p.mesh.V, p.mesh.F, p.targets, p.weights, forced, &f);
   CHECK(std::string(large.solver) == std::string(f.solver));
   CHECK(X == Y);
+}
+
+TEST_CASE("the supernodal solve leaves the caller's BLAS thread count as it was", "[symmetrize][laplacian]") {
+  if (openblas_set_num_threads == nullptr || openblas_get_num_threads == nullptr) {
+    WARN("OpenBLAS is not loaded: nothing to check");
+    return;
+  }
+  const Problem p = wave("meshes/cgal/homer.off");
+  LaplacianOptions o;
+  o.solver = LaplacianSolver::Supernodal;
+  const int before = openblas_get_num_threads();
+  openblas_set_num_threads(2);
+  LaplacianStats s;
+  const MatX3d X = laplacian_deform(p.mesh.V, p.mesh.F, p.targets, p.weights, o, &s);
+  CHECK(openblas_get_num_threads() == 2);
+  // ... and the result does not depend on it (the solve runs on one thread).
+  openblas_set_num_threads(1);
+  CHECK(laplacian_deform(p.mesh.V, p.mesh.F, p.targets, p.weights, o) == X);
+  openblas_set_num_threads(before);
 }
 
 TEST_CASE("laplacian_deform refuses mismatched or negative input", "[symmetrize][laplacian]") {
