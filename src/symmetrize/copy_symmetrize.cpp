@@ -432,9 +432,13 @@ Reflection shift_onto_torso(const MatX3d& V, const MatX3d& N, const detail::Poin
   if (torso.size() < 3 || !(max_shift > 0)) return R;
   std::vector<int> rows;
   std::vector<double> d2, dist(torso.size());
-  auto cost = [&](double delta) {
+  auto shifted = [&](double delta) {
     Reflection P = R;
     P.p = R.p + delta * R.n;
+    return P;
+  };
+  auto cost = [&](double delta) {
+    const Reflection P = shifted(delta);
     for (std::size_t i = 0; i < torso.size(); ++i) {
       const Vec3 q = P.apply(V.row(torso[i]).transpose());
       tree.knn(q, 1, rows, d2);
@@ -456,9 +460,7 @@ Reflection shift_onto_torso(const MatX3d& V, const MatX3d& N, const detail::Poin
       if (e < best) best = e, best_delta = d;
     }
   }
-  Reflection out = R;
-  out.p = R.p + best_delta * R.n;
-  return out;
+  return shifted(best_delta);
 }
 
 // The mirrored copy of a region: its faces reflected (and reversed, since the reflection
@@ -802,31 +804,28 @@ CopyResult copy_symmetrize(const SurfaceMesh& mesh, const SkeletonGraph& skeleto
   // The torso the planes are shifted onto (shift_onto_torso): the vertices of P's nodes
   // between the outermost joins of the jobs, outside every limb to be copied or synthesized.
   std::vector<int> torso;
-  std::unique_ptr<detail::PointTree> surface_tree;
   MatX3d surface_normals;
   if (opt.torso_shift_radii > 0 && !jobs.empty()) {
     int lo = static_cast<int>(backbone.size()), hi = -1;
+    std::vector<char> in_limb(static_cast<std::size_t>(g.num_nodes()), 0);
     for (const Job& o : jobs)
       for (int s = 0; s < (o.synthesize ? 1 : 2); ++s) {
         const int at = hs.path_position[o.limb[s].join];
         if (at >= 0) lo = std::min(lo, at), hi = std::max(hi, at);
+        for (int n = 0; n < g.num_nodes(); ++n) in_limb[n] |= o.limb[s].nodes[n];
       }
     std::vector<char> torso_node(static_cast<std::size_t>(g.num_nodes()), 0);
-    for (int i = lo; i <= hi; ++i) torso_node[backbone[static_cast<std::size_t>(i)]] = 1;
-    for (const Job& o : jobs)
-      for (int s = 0; s < (o.synthesize ? 1 : 2); ++s)
-        for (int n = 0; n < g.num_nodes(); ++n)
-          if (o.limb[s].nodes[n]) torso_node[n] = 0;
+    for (int i = lo; i <= hi; ++i) {
+      const int n = backbone[static_cast<std::size_t>(i)];
+      torso_node[n] = !in_limb[n];
+    }
     for (int v = 0; v < mesh.num_vertices(); ++v)
       if (vertex_node[v] >= 0 && torso_node[vertex_node[v]]) torso.push_back(v);
-    if (!torso.empty()) {
-      surface_tree = std::make_unique<detail::PointTree>(mesh.V);
-      surface_normals = vertex_normals(mesh.V, mesh.F);
-    }
+    if (!torso.empty()) surface_normals = vertex_normals(mesh.V, mesh.F);
   }
   auto torso_plane = [&](const Limb& S, const Reflection& R) {
-    if (torso.empty()) return R;
-    return shift_onto_torso(mesh.V, surface_normals, *surface_tree, torso, R, opt.torso_shift_radii * g.radius[S.join],
+    if (torso.empty()) return R;  // off, or no torso between the joins
+    return shift_onto_torso(mesh.V, surface_normals, vertex_tree, torso, R, opt.torso_shift_radii * g.radius[S.join],
                             opt.torso_trim);
   };
 
@@ -904,7 +903,7 @@ CopyResult copy_symmetrize(const SurfaceMesh& mesh, const SkeletonGraph& skeleto
     Reflection R;
     R.p = pos(g, S.join);
     R.n = normal_at(S.join);
-    if (opt.torso_shift_radii > 0) R = torso_plane(S, R);
+    R = torso_plane(S, R);
     MatX3d PV;
     std::vector<Tri> PF;
     std::vector<int> piece_copy_of;
