@@ -189,6 +189,7 @@ int main(int argc, char** argv) {
   std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   for (const Case& c : cases) {
     SkeletonExtractionOptions opt;
+    opt.proxy_above_faces = 0;  // the full-mesh stage; the proxy has its own columns
     std::vector<double> rep, dec, ske, sdf, tot;
     SkeletonExtractionResult r;
     for (int k = 0; k < runs; ++k) {

@@ -29,9 +29,10 @@ struct DecimateResult {
   double seconds = 0.0;
 };
 
-/// Decimates `mesh` by halfedge collapses under a quadric error metric, refusing collapses
-/// that flip normals or break manifoldness (OpenMesh's Decimater). Vertices are never moved,
-/// so the proxy is exactly a subset of the input's vertices.
+/// Decimates `mesh` by halfedge collapses under a quadric error metric (Garland–Heckbert,
+/// on OpenMesh's halfedge mesh), refusing collapses that turn a face by 90° or more, break
+/// manifoldness or touch the boundary. Vertices are never moved, so the proxy is exactly a
+/// subset of the input's vertices. Deterministic: ties go to the smaller vertex ids.
 /// \pre mesh is a manifold triangle mesh (faces OpenMesh cannot add make it throw)
 /// \throw InvalidInput if the mesh is non-manifold.
 DecimateResult decimate(const SurfaceMesh& mesh, const DecimateOptions& options = {});
