@@ -170,12 +170,19 @@ SurfaceMesh read_ascii_stl(const std::string& path, const std::string& data,
 // read from binary STL reproduces the file.
 Vec3 face_normal(const SurfaceMesh& m, int f, bool as_float) {
   auto corner = [&](int k) {
-    // Component by component: with Eigen 3.4, `p = p.cast<float>().cast<double>()` on a
-    // Vector3d left two of three components unrounded (measured), an aliasing trap.
+    // Through a volatile float: GCC 12 at -O3 dropped the rounding of
+    // `static_cast<double>(static_cast<float>(x))` here (measured: 9797 of homer's 9856
+    // normals differed between a mesh and its own binary-STL read-back; -O2 was right), and
+    // earlier `p.cast<float>().cast<double>()` left two of three components unrounded.
     Vec3 p;
     for (int d = 0; d < 3; ++d) {
       const double x = m.V(m.F(f, k), d);
-      p[d] = as_float ? static_cast<double>(static_cast<float>(x)) : x;
+      if (as_float) {
+        const volatile float rounded = static_cast<float>(x);
+        p[d] = rounded;
+      } else {
+        p[d] = x;
+      }
     }
     return p;
   };
