@@ -515,18 +515,44 @@ int fill_holes(Mesh& m) {
   return static_cast<int>(borders.size());
 }
 
+// Whether a face from `first_cap` on (a cap: a fresh Surface_mesh appends the faces a hole
+// filling adds) intersects another face other than along a shared edge or vertex. Only faces
+// whose boxes overlap the caps' box are tested (the whole-mesh test took 1.2 s at 200k faces).
+bool cap_intersects(const Mesh& m, std::size_t first_cap) {
+  auto box_of = [&](Mesh::Face_index f) {
+    CGAL::Bbox_3 b;
+    for (const VIndex v : CGAL::vertices_around_face(m.halfedge(f), m)) b += m.point(v).bbox();
+    return b;
+  };
+  CGAL::Bbox_3 caps;
+  bool any = false;
+  for (const auto f : m.faces())
+    if (static_cast<std::size_t>(f.idx()) >= first_cap) caps += box_of(f), any = true;
+  if (!any) return false;
+  std::vector<Mesh::Face_index> near;
+  for (const auto f : m.faces())
+    if (static_cast<std::size_t>(f.idx()) >= first_cap || CGAL::do_overlap(box_of(f), caps)) near.push_back(f);
+  std::vector<std::pair<Mesh::Face_index, Mesh::Face_index>> pairs;
+  PMP::self_intersections(near, m, std::back_inserter(pairs));
+  for (const auto& [a, b] : pairs)
+    if (static_cast<std::size_t>(a.idx()) >= first_cap || static_cast<std::size_t>(b.idx()) >= first_cap) return true;
+  return false;
+}
+
 // The surface of `w` without the faces of `region`, each hole capped (nullptr: all of it, as
-// it is). Returns why that failed, or "".
+// it is). Returns why that failed, or "". The capped body must not intersect itself: the
+// body as cut is tested once, then each cap against it.
 std::string cut_and_cap(const Work& w, const std::vector<char>* region, Mesh& mb) {
   std::vector<Tri> body;
   for (std::size_t f = 0; f < w.F.size(); ++f)
     if (region == nullptr || !(*region)[f]) body.push_back(w.F[f]);
   if (!to_cgal(w.V, body, mb)) return "the body cannot be loaded";
   if (region == nullptr) return "";
+  if (PMP::does_self_intersect(mb)) return "the capped body intersects itself";
   fill_holes(mb);
   // A faired patch may bulge into a neighbouring limb (a leg's hole next to the other leg):
   // then a flat one.
-  if (PMP::does_self_intersect(mb)) {
+  if (cap_intersects(mb, body.size())) {
     to_cgal(w.V, body, mb);
     std::vector<Mesh::Halfedge_index> borders;
     PMP::extract_boundary_cycles(mb, std::back_inserter(borders));
@@ -534,7 +560,7 @@ std::string cut_and_cap(const Work& w, const std::vector<char>* region, Mesh& mb
       std::vector<Mesh::Face_index> nf;
       PMP::triangulate_hole(mb, h, std::back_inserter(nf));
     }
-    if (PMP::does_self_intersect(mb)) return "the capped body intersects itself";
+    if (cap_intersects(mb, body.size())) return "the capped body intersects itself";
   }
   return "";
 }
@@ -1212,7 +1238,8 @@ UnusedSegmentResult remove_unused_segments(const SurfaceMesh& mesh, const Skelet
       if (candidate_node[vertex_node[v]]) fit_bone[v] = -1;
     SkeletonMirror mirror(g, c, bones);
     mirror.refine_centre_planes(mesh.V, fit_bone, so.centre_plane_bins, so.centre_plane_rounds,
-                                so.centre_plane_max_turn_deg, so.centre_plane_root_fraction);
+                                so.centre_plane_max_turn_deg, so.centre_plane_root_fraction,
+                                so.centre_plane_max_vertices);
     // Distance from the plane of a centre bone at the joining node: half the way to its image.
     // The bone is on P and not in the limb (P may run through it).
     auto off_plane = [&](int join, const Limb& L, const Vec3& x, Vec3* image_out = nullptr) {

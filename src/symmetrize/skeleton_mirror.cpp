@@ -413,7 +413,7 @@ void SkeletonMirror::planes_from_limb_roots(const MatX3d& V, const std::vector<i
 }
 
 void SkeletonMirror::refine_centre_planes(const MatX3d& V, const std::vector<int>& vertex_bone, int bins, int rounds,
-                                          double max_turn_deg, double root_fraction) {
+                                          double max_turn_deg, double root_fraction, int max_bin_vertices) {
   if (bins < 1 || rounds < 1 || !(backbone_length_ > 0)) return;
   const SkeletonGraph& g = *g_;
   const SkeletonCorrespondence& c = *c_;
@@ -435,7 +435,19 @@ void SkeletonMirror::refine_centre_planes(const MatX3d& V, const std::vector<int
     ids.push_back(v);
   }
   if (ids.size() < 30) return;
+  // Every centre vertex stays a possible partner (the tree), but a bin's plane is fitted to
+  // evenly spaced members only: a plane needs a few thousand points, not 50k (at 100k
+  // vertices the full fit took 0.5–1.5 s, docs/benchmarks.md).
   const detail::PointTree tree(V, ids);
+  if (max_bin_vertices > 0)
+    for (auto& M : members)
+      if (static_cast<int>(M.size()) > max_bin_vertices) {
+        std::vector<Member> kept;
+        kept.reserve(static_cast<std::size_t>(max_bin_vertices));
+        for (int i = 0; i < max_bin_vertices; ++i)
+          kept.push_back(M[static_cast<std::size_t>(static_cast<long>(i) * static_cast<long>(M.size()) / max_bin_vertices)]);
+        M = std::move(kept);
+      }
 
   // Per bin: iterative closest point for the reflection, x ↦ its partner's position, with the
   // worst third of the correspondences left out (the body is only roughly symmetric), started

@@ -500,7 +500,7 @@ SymmetrizeResult symmetrize(const SurfaceMesh& mesh, const SkeletonGraph& skelet
   SkeletonMirror mirror(S1, c, r.bones);
   if (opt.centre_plane_rounds > 0)
     mirror.refine_centre_planes(VS, w.heaviest, opt.centre_plane_bins, opt.centre_plane_rounds, opt.centre_plane_max_turn_deg,
-                                opt.centre_plane_root_fraction);
+                                opt.centre_plane_root_fraction, opt.centre_plane_max_vertices);
   if (opt.chain_twist_steps > 1) mirror.refine_chain_twists(VS, w.heaviest, opt.chain_twist_steps, opt.chain_twist_min_gain);
   const MatX3d NS = vertex_normals(VS, F);
   MatX3d VR(nv, 3), NR(nv, 3);

@@ -41,8 +41,10 @@ class SkeletonMirror {
   /// \param root_fraction if > 0, a second start: per limb pair, the left-right direction of
   ///        the surface on the inner `root_fraction` of the two chains; per bin the fit with
   ///        the smaller trimmed residual is kept
+  /// \param max_bin_vertices a bin's plane is fitted to at most this many of its vertices,
+  ///        evenly spaced (0 = all); every centre vertex can still be a partner
   void refine_centre_planes(const MatX3d& V, const std::vector<int>& vertex_bone, int bins, int rounds,
-                            double max_turn_deg, double root_fraction);
+                            double max_turn_deg, double root_fraction, int max_bin_vertices = 0);
 
   /// For a point skinned to a centre bone beyond the outermost limb joins (a tail or a neck
   /// that P runs into): its image across the body's plane at the nearest of those joins
