@@ -109,12 +109,12 @@ struct Quadric {
 // Halfedge collapses v0 → v1 in order of quadric error, until at most `target_faces` faces
 // remain. The same rules as OpenMesh's Decimater with ModQuadric and ModNormalFlipping, which
 // this replaced: there, TriConnectivity::is_collapse_ok allocated and compared strings on
-// every call, and the whole decimation of a 208k-face mesh took 4.3 s (1.2–1.6 s here,
-// docs/benchmarks.md). A collapse must keep the mesh manifold (link condition: v0 and v1
-// share exactly the two opposite vertices, and no vertex drops to valence 2), must not touch
-// the boundary, and must not turn any face that stays by 90° or more. Each vertex offers its best outgoing collapse to one heap; entries
-// are checked against a per-vertex stamp, and ties go to the smaller vertex ids, so the
-// result depends on the input only.
+// every call, and a 208k-face mesh took 4.6 s (1.1 s here, docs/benchmarks.md). A collapse
+// must keep the mesh manifold (link condition: v0 and v1 share exactly the two opposite
+// vertices, and no vertex drops to valence 2), must not touch the boundary, and must not
+// turn any face that stays by 90° or more. Each vertex offers its cheapest collapse to one
+// heap; entries carry a per-vertex stamp, stale ones are skipped, and ties go to the smaller
+// vertex ids, so the result depends on the input only.
 void collapse_to_faces(OMesh& om, int target_faces) {
   const auto nv = static_cast<std::size_t>(om.n_vertices());
   std::vector<Quadric> quadric(nv);
@@ -232,6 +232,7 @@ void collapse_to_faces(OMesh& om, int target_faces) {
     for (const auto w : om.vv_range(v1)) offer(w, false);
   }
 }
+
 }  // namespace
 
 DecimateResult decimate(const SurfaceMesh& mesh, const DecimateOptions& options) {
