@@ -27,12 +27,13 @@ struct SkeletonExtractionOptions {
   ForkOptions forks;     ///< after pruning: end forks of bumps or digits collapse to one end node
 
   /// Skeletonize a decimated proxy when the repaired mesh has more faces than this
-  /// (0 = never). Measured (docs/benchmarks.md): full-mesh contraction takes 3.5–6.3 s at
-  /// 86k–140k faces but 15–20 s at 208k, against 1.2–2.3 s for a 20k-face proxy; the proxy
-  /// moves end nodes by 2–7% of the diagonal and can lose minor branches (fingers), and the
-  /// whole chain's result on it was better on some meshes and worse on others. Above 150k
-  /// faces the full contraction alone would exceed the 10 s a 100k-vertex mesh may take.
-  int proxy_above_faces = 150000;
+  /// (0 = never). Off below 250k faces: measured (docs/benchmarks.md, "Proxy decimation and
+  /// the proxy threshold"), a 20k-face proxy keeps the end nodes but moves them by 2–7% of the
+  /// diagonal, can lose minor branches, and changed the whole chain's result both ways; on
+  /// CGAL's armadillo and its 208k-face subdivision the backbone then paired a hand with a
+  /// foot (flagged weak). Full-mesh contraction takes 3.5–6.3 s at 86k–140k faces and
+  /// 15–20 s at 208k, against 1.3–2.5 s with the proxy.
+  int proxy_above_faces = 250000;
   DecimateOptions proxy;  ///< proxy size
 
   bool compute_sdf = true;  ///< SDF per end node (needed by backbone detection, SIS §4.1 d_s)
