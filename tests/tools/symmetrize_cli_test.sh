@@ -106,6 +106,11 @@ e = json.load(open(os.path.join(work, "e.json")))["extrinsic"]
 assert e["mirror_error_after"] < e["mirror_error_before"], e
 assert abs(sum(x * x for x in e["plane"]["normal"]) - 1) < 1e-9
 PY
+# The summary says when the skeleton was contracted on a decimated proxy, and only then.
+expect 0 "symmetrize on a proxy skeleton" -- "$tool" "$mesh" -o "$work/px.off" --proxy-above-faces 1 --proxy-faces 4000
+grep -q "seconds: skeleton [0-9.]* (proxy)," "$work/out.txt" && passes=$((passes+1)) || { echo "FAIL the summary does not say proxy"; fails=$((fails+1)); }
+expect 0 "symmetrize on the full mesh" -- "$tool" "$mesh" -o "$work/fm.off" --proxy-above-faces 0
+grep -q "(proxy)" "$work/out.txt" && { echo "FAIL the summary says proxy for the full mesh"; fails=$((fails+1)); } || passes=$((passes+1))
 expect 1 "--extrinsic in copy mode" -- "$tool" "$mesh" -o "$work/x.off" --mode copy --extrinsic
 expect 2 "--steps negative" -- "$tool" "$mesh" -o "$work/x.off" --steps -1
 expect 2 "bad mode" -- "$tool" "$mesh" -o "$work/x.off" --mode sideways

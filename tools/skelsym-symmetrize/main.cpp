@@ -139,8 +139,11 @@ int main(int argc, char** argv) {
     const double read_seconds = clock.seconds();
     clock.restart();
     SkeletonGraph skeleton;
+    bool proxy_skeleton = false;  // contracted on a decimated proxy (docs/skeleton.md)
     if (skeleton_path.empty()) {
-      skeleton = extract_skeleton(mesh, sk, input).skeleton;
+      SkeletonExtractionResult extracted = extract_skeleton(mesh, sk, input);
+      skeleton = std::move(extracted.skeleton);
+      proxy_skeleton = extracted.used_proxy;
     } else {
       SkeletonFile file = read_skeleton_file(skeleton_path);
       if (file.info.source_vertices >= 0 && file.info.source_vertices != mesh.num_vertices())
@@ -176,7 +179,12 @@ int main(int argc, char** argv) {
       return info;
     };
     auto print_warnings = [&](const std::vector<std::string>& warnings, const MeshWriteReport& wr) {
-      if (!confident) std::fprintf(stderr, "skelsym-symmetrize: warning: the backbone detection was weak\n");
+      // A proxy's skeleton misled the backbone on the armadillos, always flagged weak
+      // (docs/benchmarks.md): say how to get the full mesh's.
+      if (!confident)
+        std::fprintf(stderr, "skelsym-symmetrize: warning: the backbone detection was weak%s\n",
+                     proxy_skeleton ? " (on a decimated proxy's skeleton; --proxy-above-faces 0 contracts the full mesh)"
+                                    : "");
       for (const auto& w : warnings) std::fprintf(stderr, "skelsym-symmetrize: warning: %s\n", w.c_str());
       for (const auto& w : wr.warnings) std::fprintf(stderr, "skelsym-symmetrize: warning: %s\n", w.c_str());
     };
@@ -195,9 +203,9 @@ int main(int argc, char** argv) {
         int synthesized = 0;
         for (const auto& b : cr.copied) synthesized += b.synthesized ? 1 : 0;
         std::printf("%s: copy mode, %zu limbs copied (%d synthesized), %d -> %d vertices | seconds: skeleton "
-                    "%.2f, backbone %.2f, copy %.2f\n",
+                    "%.2f%s, backbone %.2f, copy %.2f\n",
                     output.c_str(), cr.copied.size(), synthesized, mesh.num_vertices(), cr.mesh.num_vertices(),
-                    skeleton_seconds, backbone_seconds, cr.seconds.total);
+                    skeleton_seconds, proxy_skeleton ? " (proxy)" : "", backbone_seconds, cr.seconds.total);
       }
       return 0;
     }
@@ -233,9 +241,10 @@ int main(int argc, char** argv) {
     if (!quiet) {
       print_warnings(r.warnings, wr);
       std::printf("%s: %zu pairs, %zu chains, %d vertices | map involution violation %.1f%% | seconds: skeleton "
-                  "%.2f, backbone %.2f, symmetrize %.2f\n",
+                  "%.2f%s, backbone %.2f, symmetrize %.2f\n",
                   output.c_str(), r.pairs.size(), r.correspondence.chains.size(), r.mesh.num_vertices(),
-                  100.0 * r.involution_violation, skeleton_seconds, backbone_seconds, r.seconds.total);
+                  100.0 * r.involution_violation, skeleton_seconds, proxy_skeleton ? " (proxy)" : "",
+                  backbone_seconds, r.seconds.total);
       if (!r.unused.removed.empty())
         std::printf("%s: %zu unused segment%s removed with %s surface, %d -> %d vertices (the report maps "
                     "them; --keep-unused keeps them)\n",
