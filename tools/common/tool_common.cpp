@@ -88,4 +88,11 @@ void add_fork_options(CLI::Option_group& group, ForkOptions& forks) {
       ->capture_default_str();
 }
 
+void add_proxy_options(CLI::Option_group& group, SkeletonExtractionOptions& options) {
+  group.add_option("--proxy-above-faces", options.proxy_above_faces,
+                   "contract a decimated proxy when the mesh has more faces (0 = never)")
+      ->capture_default_str();
+  group.add_option("--proxy-faces", options.proxy.target_faces, "faces of the proxy")->capture_default_str();
+}
+
 }  // namespace skelsym::tool

@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "skelsym/core/progress.h"
+#include "skelsym/skeleton/extract_skeleton.h"
 #include "skelsym/skeleton/prune.h"
 
 namespace skelsym::tool {
@@ -37,5 +38,8 @@ void add_version_flag(CLI::App& app);
 
 /// Adds --fork-reach and --fork-digits (collapse_end_forks) to a tool's skeleton options.
 void add_fork_options(CLI::Option_group& group, ForkOptions& forks);
+
+/// Adds --proxy-above-faces and --proxy-faces (the decimated proxy of extract_skeleton).
+void add_proxy_options(CLI::Option_group& group, SkeletonExtractionOptions& options);
 
 }  // namespace skelsym::tool

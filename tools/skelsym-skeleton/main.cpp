@@ -54,9 +54,7 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   mcf->add_option("--min-edge-length", opt.mcf.min_edge_length,
                   "collapse edges shorter than this fraction of the diagonal")->capture_default_str();
-  mcf->add_option("--proxy-above-faces", opt.proxy_above_faces,
-                  "contract a decimated proxy when the mesh has more faces (0 = never)")->capture_default_str();
-  mcf->add_option("--proxy-faces", opt.proxy.target_faces, "faces of the proxy")->capture_default_str();
+  tool::add_proxy_options(*mcf, opt);
 
   auto* pr = app.add_option_group("Pruning", "removal of short end branches, then collapse of end forks");
   pr->add_option("--prune-length", opt.prune.min_branch_length,

@@ -99,9 +99,7 @@ int main(int argc, char** argv) {
   ex->add_option("--prune-length", sk.prune.min_branch_length, "prune end branches shorter than this")
       ->capture_default_str();
   tool::add_fork_options(*ex, sk.forks);
-  ex->add_option("--proxy-above-faces", sk.proxy_above_faces,
-                 "contract a decimated proxy when the mesh has more faces (0 = never)")->capture_default_str();
-  ex->add_option("--proxy-faces", sk.proxy.target_faces, "faces of the proxy")->capture_default_str();
+  tool::add_proxy_options(*ex, sk);
 
   return tool::run(app, argc, argv, [&] {
     const bool copy = mode == "copy";
