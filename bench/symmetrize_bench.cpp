@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <Eigen/SparseCholesky>
@@ -54,10 +55,13 @@ int main(int argc, char** argv) {
              {"man.off x4 (subdivided)", "x4:" + shared + "/meshes/cgal/man.off"},
              {"armadillo.off x4 (subdivided)", "x4:" + shared + "/meshes/cgal/armadillo.off"}};
   }
+  std::printf("symmetrize on %u threads (the default: all hardware threads); the reference Cholesky and the "
+              "\"1 thread\" columns on one\n\n",
+              std::max(1u, std::thread::hardware_concurrency()));
   std::puts("| mesh | V | F | symmetrize (median) | of which: unused segments | correspondence | skinning | reflection "
             "| deformation | measures | Cholesky factor+solve of Δ | ratio | pairs | deformation solver | "
-            "symmetrize with SimplicialLDLT |");
-  std::puts("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
+            "symmetrize with SimplicialLDLT | symmetrize, 1 thread | ratio, 1 thread |");
+  std::puts("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
   for (const auto& [name, path] : cases) {
     SurfaceMesh mesh;
     try {
@@ -68,11 +72,13 @@ int main(int argc, char** argv) {
     }
     const SkeletonExtractionResult sk = extract_skeleton(mesh);
     const BackboneResult b = detect_backbone(sk.skeleton, BackboneOptions::recommended());
-    std::vector<double> total, unused, corr, skin, refl, deform, meas, chol, simplicial;
+    std::vector<double> total, unused, corr, skin, refl, deform, meas, chol, simplicial, single;
     std::size_t pairs = 0;
     std::string solver;
     SymmetrizeOptions with_simplicial;
     with_simplicial.laplacian.solver = LaplacianSolver::Simplicial;
+    SymmetrizeOptions one_thread;  // the reference Cholesky runs on one thread
+    one_thread.threads = 1;
     for (int r = 0; r < runs; ++r) {
       const SymmetrizeResult s = symmetrize(mesh, b.skeleton, b.path, b.pairs);
       total.push_back(s.seconds.total), unused.push_back(s.seconds.unused);
@@ -83,12 +89,13 @@ int main(int argc, char** argv) {
       solver = s.laplacian.solver;
       chol.push_back(cholesky_seconds(mesh));
       simplicial.push_back(symmetrize(mesh, b.skeleton, b.path, b.pairs, with_simplicial).seconds.total);
+      single.push_back(symmetrize(mesh, b.skeleton, b.path, b.pairs, one_thread).seconds.total);
     }
-    std::printf("| %s | %d | %d | **%.2f** | %.3f | %.3f | %.2f | %.2f | %.2f | %.2f | %.2f | %.1f× | %zu | %s | %.2f |\n",
+    std::printf("| %s | %d | %d | **%.2f** | %.3f | %.3f | %.2f | %.2f | %.2f | %.2f | %.2f | %.1f× | %zu | %s | %.2f | %.2f | %.1f× |\n",
                 name.c_str(), mesh.num_vertices(), mesh.num_faces(), median(total), median(unused), median(corr),
                 median(skin), median(refl),
                 median(deform), median(meas), median(chol), median(total) / median(chol), pairs, solver.c_str(),
-                median(simplicial));
+                median(simplicial), median(single), median(single) / median(chol));
     std::fflush(stdout);
   }
   return 0;

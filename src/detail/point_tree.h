@@ -2,6 +2,7 @@
 // A nanoflann k-d tree over the rows of a #P by 3 matrix (or a subset of them), for the
 // library's nearest-neighbour queries. Private: nanoflann stays out of the public headers.
 
+#include <array>
 #include <cstddef>
 #include <memory>
 #include <vector>
@@ -29,21 +30,29 @@ class PointTree {
   /// Up to k nearest indexed rows of P to q, nearest first (row ids of P).
   void knn(const Vec3& q, std::size_t k, std::vector<int>& rows, std::vector<double>& sq_dist) const {
     k = std::min(k, size());
-    std::vector<std::size_t> idx(k);
+    // Small k (every caller so far) needs no heap buffer for the tree's indices.
+    std::array<std::size_t, 32> small{};
+    std::vector<std::size_t> large(k > small.size() ? k : 0);
+    std::size_t* idx = k > small.size() ? large.data() : small.data();
     sq_dist.resize(k);
     const double p[3] = {q.x(), q.y(), q.z()};
-    k = tree_->knnSearch(p, k, idx.data(), sq_dist.data());
+    k = tree_->knnSearch(p, k, idx, sq_dist.data());
     rows.resize(k);
     sq_dist.resize(k);
     for (std::size_t i = 0; i < k; ++i) rows[i] = cloud_.ids[idx[i]];
   }
 
-  /// The nearest indexed row of P to q.
+  /// The nearest indexed row of P to q (-1 for an empty tree). The same search as knn(q, 1),
+  /// without its three allocations: the reflection stage asks this ~10^5 times per shape.
   [[nodiscard]] int nearest(const Vec3& q) const {
-    std::vector<int> rows;
-    std::vector<double> d;
-    knn(q, 1, rows, d);
-    return rows.empty() ? -1 : rows[0];
+    if (size() == 0) return -1;
+    std::size_t idx = 0;
+    double sq_dist = 0;
+    nanoflann::KNNResultSet<double, std::size_t> result(1);
+    result.init(&idx, &sq_dist);
+    const double p[3] = {q.x(), q.y(), q.z()};
+    tree_->findNeighbors(result, p, nanoflann::SearchParams());
+    return result.size() == 0 ? -1 : cloud_.ids[idx];
   }
 
  private:

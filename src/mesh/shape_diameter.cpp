@@ -13,6 +13,7 @@
 #include <string>
 
 #include "skelsym/core/exceptions.h"
+#include "../detail/parallel.h"
 
 namespace skelsym {
 namespace {
@@ -59,8 +60,14 @@ Eigen::VectorXd shape_diameter(const SurfaceMesh& mesh, const std::vector<int>& 
   // first hit (AABB_tree::first_intersection). Same hits (measured: SDF within 3e-14 relative
   // on camel, man and armadillo x4); 25-30% less time per ray.
   const SdfCalc calc(cm, cm.points(), /*build_kd_tree=*/false, /*use_diagonal=*/false);
-  calc.calculate_sdf_values(query.begin(), query.end(), options.cone_angle_deg * CGAL_PI / 180.0,
-                            static_cast<std::size_t>(std::max(1, options.rays)), values);
+  // The tree is built above and only read by the queries, and each face writes its own
+  // value: chunks of faces can be cast on several threads.
+  detail::parallel_chunks(query.size(), 32, options.threads, [&](std::size_t begin, std::size_t end) {
+    calc.calculate_sdf_values(query.begin() + static_cast<std::ptrdiff_t>(begin),
+                              query.begin() + static_cast<std::ptrdiff_t>(end),
+                              options.cone_angle_deg * CGAL_PI / 180.0,
+                              static_cast<std::size_t>(std::max(1, options.rays)), values);
+  });
   for (std::size_t k = 0; k < query.size(); ++k) {
     const double v = values[query[k]];
     if (v > 0.0 && std::isfinite(v)) out(slot[k]) = v;

@@ -1239,7 +1239,7 @@ UnusedSegmentResult remove_unused_segments(const SurfaceMesh& mesh, const Skelet
     SkeletonMirror mirror(g, c, bones);
     mirror.refine_centre_planes(mesh.V, fit_bone, so.centre_plane_bins, so.centre_plane_rounds,
                                 so.centre_plane_max_turn_deg, so.centre_plane_root_fraction,
-                                so.centre_plane_max_vertices);
+                                so.centre_plane_max_vertices, uo.threads);
     // Distance from the plane of a centre bone at the joining node: half the way to its image.
     // The bone is on P and not in the limb (P may run through it).
     auto off_plane = [&](int join, const Limb& L, const Vec3& x, Vec3* image_out = nullptr) {

@@ -9,6 +9,7 @@
 
 #include "skelsym/core/exceptions.h"
 #include "skelsym/skeleton/skeleton_paths.h"
+#include "../detail/parallel.h"
 
 #include "../detail/point_tree.h"
 #include <Eigen/Eigenvalues>
@@ -278,7 +279,7 @@ SkeletonMirror::Local SkeletonMirror::local(const Vec3& x, int bone) const {
 }
 
 int SkeletonMirror::refine_chain_twists(const MatX3d& V, const std::vector<int>& vertex_bone, int steps,
-                                        double min_gain) {
+                                        double min_gain, int threads) {
   const SkeletonCorrespondence& c = *c_;
   const std::size_t nc = c.chains.size();
   twist_.assign(nc, 0.0);
@@ -289,9 +290,9 @@ int SkeletonMirror::refine_chain_twists(const MatX3d& V, const std::vector<int>&
     if (sc.chain < 0) continue;
     (sc.role == NodeRole::SideA ? on_a : on_b)[static_cast<std::size_t>(sc.chain)].push_back(v);
   }
-  int changed = 0;
-  for (std::size_t ch = 0; ch < nc; ++ch) {
-    if (on_a[ch].size() < 50 || on_b[ch].size() < 50) continue;
+  // Chains are independent: a chain's search sets and reads only its own twist_ entry.
+  detail::parallel_for(nc, threads, [&](std::size_t ch) {
+    if (on_a[ch].size() < 50 || on_b[ch].size() < 50) return;
     const detail::PointTree tree(V, on_b[ch]);
     std::vector<int> sample;
     const std::size_t stride = std::max<std::size_t>(1, on_a[ch].size() / 400);
@@ -319,9 +320,8 @@ int SkeletonMirror::refine_chain_twists(const MatX3d& V, const std::vector<int>&
       if (c_k < best) best = c_k, best_angle = angle;
     }
     twist_[ch] = best < (1.0 - min_gain) * base ? best_angle : 0.0;
-    changed += twist_[ch] != 0.0;
-  }
-  return changed;
+  });
+  return static_cast<int>(std::count_if(twist_.begin(), twist_.end(), [](double t) { return t != 0.0; }));
 }
 
 bool SkeletonMirror::reflect_across_body(const Vec3& x, int bone, Vec3& image, Eigen::Matrix3d* linear) const {
@@ -413,7 +413,8 @@ void SkeletonMirror::planes_from_limb_roots(const MatX3d& V, const std::vector<i
 }
 
 void SkeletonMirror::refine_centre_planes(const MatX3d& V, const std::vector<int>& vertex_bone, int bins, int rounds,
-                                          double max_turn_deg, double root_fraction, int max_bin_vertices) {
+                                          double max_turn_deg, double root_fraction, int max_bin_vertices,
+                                          int threads) {
   if (bins < 1 || rounds < 1 || !(backbone_length_ > 0)) return;
   const SkeletonGraph& g = *g_;
   const SkeletonCorrespondence& c = *c_;
@@ -455,9 +456,11 @@ void SkeletonMirror::refine_centre_planes(const MatX3d& V, const std::vector<int
   struct BinFit { Vec3 normal = Vec3::Zero(); double offset = 0, s = 0, cost = 0; bool valid = false; };
   auto fit_bins = [&](const std::vector<Vec3>& normals) {
   std::vector<BinFit> fits(static_cast<std::size_t>(bins));
-  for (int k = 0; k < bins; ++k) {
+  // Bins are independent (each writes its own fit; the tree is only read).
+  detail::parallel_for(static_cast<std::size_t>(bins), threads, [&](std::size_t bin) {
+    const int k = static_cast<int>(bin);
     const auto& M = members[static_cast<std::size_t>(k)];
-    if (M.size() < 30) continue;
+    if (M.size() < 30) return;
     Vec3 w = Vec3::Zero();
     double s_sum = 0;
     for (const Member& m : M) {
@@ -465,28 +468,38 @@ void SkeletonMirror::refine_centre_planes(const MatX3d& V, const std::vector<int
       w += n.dot(normals[M.front().node]) < 0 ? -n : n;
       s_sum += node_backbone_s_[m.node];
     }
-    if (w.norm() < 1e-12) continue;
+    if (w.norm() < 1e-12) return;
     w.normalize();
     const Vec3 w0 = w;
     double offset = 0;
     double best_cost = std::numeric_limits<double>::infinity(), best_offset = 0;
     Vec3 best_w = w;
+    // The previous round's partners and kept correspondences, in order: when a round finds
+    // the same ones, the plane it fits is the one it started from (the same sums in the same
+    // order), so every later round would repeat it and the loop stops there.
+    std::vector<int> last_partner, partner_id(M.size());
+    std::vector<std::size_t> last_kept;
     for (int round = 0; round < rounds; ++round) {
       std::vector<std::pair<double, std::size_t>> residual;
       std::vector<Vec3> partner(M.size());
       for (std::size_t i = 0; i < M.size(); ++i) {
         const Vec3 x = V.row(M[i].v).transpose();
         const Vec3 image = x - 2.0 * (w.dot(x - M[i].origin) - offset) * w;
-        partner[i] = V.row(tree.nearest(image)).transpose();
+        partner_id[i] = tree.nearest(image);
+        partner[i] = V.row(partner_id[i]).transpose();
         residual.push_back({(image - partner[i]).squaredNorm(), i});
       }
       std::sort(residual.begin(), residual.end());
       const std::size_t keep = std::max<std::size_t>(10, 2 * residual.size() / 3);
+      std::vector<std::size_t> kept(std::min(keep, residual.size()));
+      for (std::size_t r = 0; r < kept.size(); ++r) kept[r] = residual[r].second;
       // Keep the plane with the smallest trimmed residual seen (ICP on a discrete surface
       // can creep past the optimum).
       double cost = 0;
       for (std::size_t r = 0; r < keep; ++r) cost += residual[r].first;
       if (cost < best_cost) best_cost = cost, best_w = w, best_offset = offset;
+      if (partner_id == last_partner && kept == last_kept) break;
+      last_partner = partner_id, last_kept = std::move(kept);
       Eigen::Matrix3d C = Eigen::Matrix3d::Zero();
       for (std::size_t r = 0; r < keep; ++r) {
         const std::size_t i = residual[r].second;
@@ -509,7 +522,7 @@ void SkeletonMirror::refine_centre_planes(const MatX3d& V, const std::vector<int
     BinFit& fit = fits[static_cast<std::size_t>(k)];
     fit.normal = best_w, fit.offset = best_offset, fit.cost = best_cost, fit.valid = true;
     fit.s = s_sum / static_cast<double>(M.size());
-  }
+  });
   return fits;
   };
   // Two starting planes, the better fit per bin kept: the limbs' skeleton directions (right

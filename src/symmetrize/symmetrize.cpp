@@ -16,6 +16,7 @@
 #include "skelsym/skeleton/key_graph.h"
 #include "skelsym/skeleton/skeleton_paths.h"
 #include "skelsym/symmetrize/skeleton_mirror.h"
+#include "../detail/parallel.h"
 #include "../detail/point_tree.h"
 
 namespace skelsym {
@@ -150,12 +151,14 @@ std::vector<std::vector<int>> tip_region_faces(const SurfaceMesh& mesh, const Sk
   return out;
 }
 
-std::vector<double> region_sdf(const SurfaceMesh& mesh, const std::vector<std::vector<int>>& regions) {
+std::vector<double> region_sdf(const SurfaceMesh& mesh, const std::vector<std::vector<int>>& regions, int threads) {
   std::vector<int> all;
   for (const auto& r : regions) all.insert(all.end(), r.begin(), r.end());
   std::vector<double> out(regions.size(), kNaN);
   if (all.empty()) return out;
-  const Eigen::VectorXd sdf = shape_diameter(mesh, all);
+  SdfOptions so;
+  so.threads = threads;
+  const Eigen::VectorXd sdf = shape_diameter(mesh, all, so);
   std::size_t at = 0;
   for (std::size_t k = 0; k < regions.size(); ++k) {
     double sum = 0;
@@ -280,8 +283,7 @@ std::vector<int> mirror_correspondence(const MatX3d& VS, const MatX3d& NS, const
   };
   std::vector<int> best(nv, -1);
   std::vector<char> done(nv, 0);
-  std::vector<int> open = mirrored, rows;
-  std::vector<double> d2;
+  std::vector<int> open = mirrored;
   // The pairs so far, with each vertex left over taking its best one-way candidate.
   auto completed = [&] {
     std::vector<int> m = sym;
@@ -298,19 +300,33 @@ std::vector<int> mirror_correspondence(const MatX3d& VS, const MatX3d& NS, const
     std::vector<Candidate> candidates;
     const int wide = std::max(0, round - opt.pairing_rounds + 1);
     const std::size_t k = static_cast<std::size_t>(opt.neighbours) << std::min(wide, 20);
-    bool saturated = false;  // some vertex had all k neighbours within max_offset
-    for (const int i : open) {
-      tree.knn(VS.row(i).transpose(), k, rows, d2);
-      saturated |= rows.size() == k && d2.back() <= max_offset * max_offset;
-      double b = std::numeric_limits<double>::infinity();
-      for (std::size_t q = 0; q < rows.size(); ++q) {
-        const int k = rows[q];
-        if (wide > 0 && d2[q] > max_offset * max_offset) break;  // sorted: the rest are farther
-        const double c = cost(i, k);
-        if (round == 0 && c < b) b = c, best[i] = k;
-        candidates.push_back({c + cost(k, i), std::min(i, k), std::max(i, k)});
+    // The candidates of chunks of `open`, in parallel; the sort below orders them totally, so
+    // the result does not depend on how they were gathered.
+    constexpr std::size_t chunk = 512;
+    const std::size_t chunks = (open.size() + chunk - 1) / chunk;
+    std::vector<std::vector<Candidate>> found(chunks);
+    std::vector<char> chunk_saturated(chunks, 0);
+    detail::parallel_chunks(open.size(), chunk, opt.threads, [&](std::size_t begin, std::size_t end) {
+      std::vector<int> rows;
+      std::vector<double> d2;
+      std::vector<Candidate>& out = found[begin / chunk];
+      for (std::size_t at = begin; at < end; ++at) {
+        const int i = open[at];
+        tree.knn(VS.row(i).transpose(), k, rows, d2);
+        // Some vertex had all k neighbours within max_offset.
+        chunk_saturated[begin / chunk] |= rows.size() == k && d2.back() <= max_offset * max_offset;
+        double b = std::numeric_limits<double>::infinity();
+        for (std::size_t q = 0; q < rows.size(); ++q) {
+          const int k = rows[q];
+          if (wide > 0 && d2[q] > max_offset * max_offset) break;  // sorted: the rest are farther
+          const double c = cost(i, k);
+          if (round == 0 && c < b) b = c, best[i] = k;
+          out.push_back({c + cost(k, i), std::min(i, k), std::max(i, k)});
+        }
       }
-    }
+    });
+    const bool saturated = std::find(chunk_saturated.begin(), chunk_saturated.end(), 1) != chunk_saturated.end();
+    for (const auto& f : found) candidates.insert(candidates.end(), f.begin(), f.end());
     std::sort(candidates.begin(), candidates.end(), [](const Candidate& a, const Candidate& b) {
       return a.cost != b.cost ? a.cost < b.cost : a.i != b.i ? a.i < b.i : a.k < b.k;
     });
@@ -367,6 +383,7 @@ SymmetrizeResult symmetrize(const SurfaceMesh& mesh, const SkeletonGraph& skelet
     // Remove first, then average the trimmed shape (ids from here on are the trimmed ones).
     Stopwatch unused_clock;
     UnusedSegmentOptions uo = opt.unused;
+    uo.threads = opt.threads;
     uo.correspondence = opt.correspondence;
     UnusedSegmentResult u = remove_unused_segments(mesh, skeleton, backbone, pairs, uo);
     SymmetrizeOptions inner = opt;
@@ -500,8 +517,9 @@ SymmetrizeResult symmetrize(const SurfaceMesh& mesh, const SkeletonGraph& skelet
   SkeletonMirror mirror(S1, c, r.bones);
   if (opt.centre_plane_rounds > 0)
     mirror.refine_centre_planes(VS, w.heaviest, opt.centre_plane_bins, opt.centre_plane_rounds, opt.centre_plane_max_turn_deg,
-                                opt.centre_plane_root_fraction, opt.centre_plane_max_vertices);
-  if (opt.chain_twist_steps > 1) mirror.refine_chain_twists(VS, w.heaviest, opt.chain_twist_steps, opt.chain_twist_min_gain);
+                                opt.centre_plane_root_fraction, opt.centre_plane_max_vertices, opt.threads);
+  if (opt.chain_twist_steps > 1)
+    mirror.refine_chain_twists(VS, w.heaviest, opt.chain_twist_steps, opt.chain_twist_min_gain, opt.threads);
   const MatX3d NS = vertex_normals(VS, F);
   MatX3d VR(nv, 3), NR(nv, 3);
   std::vector<char> has_mirror(nv, 0);
@@ -509,19 +527,21 @@ SymmetrizeResult symmetrize(const SurfaceMesh& mesh, const SkeletonGraph& skelet
   // body's plane, and keeps the image that lands nearer the surface (docs/symmetrize.md).
   std::unique_ptr<detail::PointTree> surface_tree;
   if (opt.body_plane_beyond_joins) surface_tree = std::make_unique<detail::PointTree>(VS);
-  for (int v = 0; v < nv; ++v) {
-    Vec3 image, body_image;
-    Eigen::Matrix3d M, body_M;
-    const Vec3 x = VS.row(v).transpose();
-    has_mirror[v] = mirror.reflect(x, w.heaviest[v], image, &M);
-    if (surface_tree && has_mirror[v] && mirror.reflect_across_body(x, w.heaviest[v], body_image, &body_M)) {
-      const double d_own = (VS.row(surface_tree->nearest(image)).transpose() - image).norm();
-      const double d_body = (VS.row(surface_tree->nearest(body_image)).transpose() - body_image).norm();
-      if (d_body < d_own) image = body_image, M = body_M;
+  detail::parallel_chunks(static_cast<std::size_t>(nv), 1024, opt.threads, [&](std::size_t begin, std::size_t end) {
+    for (int v = static_cast<int>(begin); v < static_cast<int>(end); ++v) {
+      Vec3 image, body_image;
+      Eigen::Matrix3d M, body_M;
+      const Vec3 x = VS.row(v).transpose();
+      has_mirror[v] = mirror.reflect(x, w.heaviest[v], image, &M);
+      if (surface_tree && has_mirror[v] && mirror.reflect_across_body(x, w.heaviest[v], body_image, &body_M)) {
+        const double d_own = (VS.row(surface_tree->nearest(image)).transpose() - image).norm();
+        const double d_body = (VS.row(surface_tree->nearest(body_image)).transpose() - body_image).norm();
+        if (d_body < d_own) image = body_image, M = body_M;
+      }
+      VR.row(v) = image.transpose();
+      NR.row(v) = (M * NS.row(v).transpose()).transpose();
     }
-    VR.row(v) = image.transpose();
-    NR.row(v) = (M * NS.row(v).transpose()).transpose();
-  }
+  });
   const double max_offset = skeleton.normalization.length_from_unit(opt.max_offset);
   std::vector<int> local_map;
   r.symmetric_map =
@@ -588,7 +608,7 @@ SymmetrizeResult symmetrize(const SurfaceMesh& mesh, const SkeletonGraph& skelet
       branches_before.push_back(
           shortest_path(skeleton, c.joins[k][side], side == 0 ? c.pairs[k].a_node : c.pairs[k].b_node));
   const auto tips = tip_region_faces(mesh, skeleton, w.vertex_node, branches_before, 60);
-  const std::vector<double> sdf0 = region_sdf(mesh, tips), sdf1 = region_sdf(r.mesh, tips);
+  const std::vector<double> sdf0 = region_sdf(mesh, tips, opt.threads), sdf1 = region_sdf(r.mesh, tips, opt.threads);
   for (std::size_t k = 0; k < c.pairs.size(); ++k) {
     PairMeasure m;
     m.a_node = c.pairs[k].a_node, m.b_node = c.pairs[k].b_node;

@@ -237,6 +237,35 @@ TEST_CASE("the symmetric map is a near-involution that maps left tips to right t
   }
 }
 
+TEST_CASE("symmetrize does not depend on the number of threads", "[symmetrize]") {
+  // The SDF rays, torso bins, chain twists, reflection and vertex correspondence run on worker
+  // threads; each writes per-item results, so the output must be the same bits for any count.
+  // The CGAL camel reaches every threaded part (an unpaired branch is tested on the refined
+  // torso plane before it is kept).
+  const SurfaceMesh mesh = read_mesh(shared_data("meshes/cgal/camel.off"));
+  const SkeletonExtractionResult sk = extract_skeleton(mesh);
+  const BackboneResult b = detect_backbone(sk.skeleton, BackboneOptions::recommended());
+  SymmetrizeOptions one;
+  one.threads = 1;
+  const SymmetrizeResult r1 = symmetrize(mesh, b.skeleton, b.path, b.pairs, one);
+  REQUIRE(!r1.pairs.empty());
+  for (const int threads : {2, 3}) {
+    INFO(threads << " threads");
+    SymmetrizeOptions o;
+    o.threads = threads;
+    const SymmetrizeResult r = symmetrize(mesh, b.skeleton, b.path, b.pairs, o);
+    CHECK(r.mesh.V == r1.mesh.V);
+    CHECK(r.symmetric_map == r1.symmetric_map);
+    REQUIRE(r.pairs.size() == r1.pairs.size());
+    for (std::size_t k = 0; k < r.pairs.size(); ++k) {
+      // Same bits (NaN where a region had no value on both).
+      auto same = [](double x, double y) { return (std::isnan(x) && std::isnan(y)) || x == y; };
+      CHECK(same(r.pairs[k].sdf_a_before, r1.pairs[k].sdf_a_before));
+      CHECK(same(r.pairs[k].sdf_b_after, r1.pairs[k].sdf_b_after));
+    }
+  }
+}
+
 TEST_CASE("symmetrize refuses bad input with a message", "[symmetrize]") {
   const SurfaceMesh mesh = read_mesh(shared_data("meshes/cgal/homer.off"));
   const SkeletonExtractionResult sk = extract_skeleton(mesh);

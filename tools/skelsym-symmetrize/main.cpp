@@ -69,6 +69,11 @@ int main(int argc, char** argv) {
   app.add_option("--mode", mode, "average (SIS §5) or copy (limb by limb from one side)")->capture_default_str()
       ->check(CLI::IsMember({"average", "copy"}));
   app.add_flag("-q,--quiet", quiet, "print errors only");
+  int threads = 0;
+  app.add_option("--threads", threads,
+                 "worker threads (0 = all hardware threads); the output is the same for any count")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
   auto* sg = app.add_option_group("Symmetrization", "SIS §5");
   sg->add_option("--w-l", opt.laplacian.w_L, "w_L, weight of the Laplacian coordinates (Eq. 4)")->capture_default_str();
   sg->add_option("--bone-tolerance", opt.bone_tolerance, "RDP tolerance of the bones, unit-cube units")
@@ -129,6 +134,7 @@ int main(int argc, char** argv) {
       if (!skeleton_path.empty()) ensure_not_same_file(out, skeleton_path);
       if (!backbone_path.empty()) ensure_not_same_file(out, backbone_path);
     }
+    opt.threads = bopt.threads = sk.sdf.threads = threads;
     const auto progress = tool::stderr_progress(app.get_name(), quiet);
     sk.progress = progress;
     opt.progress = progress;

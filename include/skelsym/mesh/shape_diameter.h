@@ -19,6 +19,9 @@ namespace skelsym {
 struct SdfOptions {
   double cone_angle_deg = 120.0;  ///< full opening angle of the ray cone (2π/3)
   int rays = 25;                  ///< rays per face
+  /// Threads casting the rays (0 = all hardware threads). Each face's value is computed
+  /// alone, so the values are the same for any thread count.
+  int threads = 0;
 };
 
 /// Raw SDF (a length, in the mesh's units) at each face of `faces`: the robust mean of the

@@ -43,8 +43,10 @@ class SkeletonMirror {
   ///        the smaller trimmed residual is kept
   /// \param max_bin_vertices a bin's plane is fitted to at most this many of its vertices,
   ///        evenly spaced (0 = all); every centre vertex can still be a partner
+  /// \param threads bins fitted in parallel (0 = all hardware threads); no effect on the result
   void refine_centre_planes(const MatX3d& V, const std::vector<int>& vertex_bone, int bins, int rounds,
-                            double max_turn_deg, double root_fraction, int max_bin_vertices = 0);
+                            double max_turn_deg, double root_fraction, int max_bin_vertices = 0,
+                            int threads = 0);
 
   /// For a point skinned to a centre bone beyond the outermost limb joins (a tail or a neck
   /// that P runs into): its image across the body's plane at the nearest of those joins
@@ -61,8 +63,11 @@ class SkeletonMirror {
   /// front of one mapped to the back of the other).
   /// \param V #V by 3 the surface skinned to this mirror's skeleton
   /// \param vertex_bone #V the bone of each vertex (-1 = none)
+  /// \param threads chains searched in parallel (0 = all hardware threads); no effect on the
+  ///        result
   /// \return the number of chains whose twist changed
-  int refine_chain_twists(const MatX3d& V, const std::vector<int>& vertex_bone, int steps, double min_gain);
+  int refine_chain_twists(const MatX3d& V, const std::vector<int>& vertex_bone, int steps, double min_gain,
+                          int threads = 0);
 
   /// Local mirror-plane normal at each backbone node (in backbone order).
   [[nodiscard]] const std::vector<Vec3>& backbone_normals() const { return plane_normal_; }

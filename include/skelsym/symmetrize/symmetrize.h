@@ -114,6 +114,10 @@ struct SymmetrizeOptions {
   int untangle_rounds = 10;
   /// Skip the Laplacian averaging (output = M_S, the skinned shape).
   bool skeleton_only = false;
+  /// Threads for the independent parts (the tip regions' SDF, the torso bins' planes, the
+  /// chains' twists, the vertex correspondence); 0 = all hardware threads. Every part writes
+  /// per-item results, so the output is the same, byte for byte, for any count (tested).
+  int threads = 0;
   ProgressCallback progress;  ///< stages "correspondence", "skinning", "reflection", "deformation"
 };
 

@@ -45,6 +45,9 @@ struct UnusedSegmentOptions {
   double free_tip_radii = 1.0;
   /// The backbone direction a mirror plane must contain, over this many joining-node radii.
   double tangent_window_radii = 1.0;
+  /// Threads of the surface plane's refinement (0 = all hardware threads; no effect on the
+  /// result). `symmetrize` passes its own.
+  int threads = 0;
 };
 
 /// One branch whose surface was removed.
