@@ -1,13 +1,11 @@
 #include "skelsym/backbone/backbone.h"
 
 #include <algorithm>
-#include <atomic>
 #include <cmath>
-#include <exception>
-#include <thread>
 
 #include "skelsym/core/exceptions.h"
 #include "skelsym/core/stopwatch.h"
+#include "../detail/parallel.h"
 #include "skelsym/skeleton/prune.h"
 #include "skelsym/skeleton/skeleton_paths.h"
 
@@ -73,41 +71,24 @@ BackboneResult detect_backbone(const SkeletonGraph& input, const BackboneOptions
   // A batch of candidates is evaluated by up to `threads` workers taking the next candidate in
   // turn; each writes only its candidate's slots (of `paths`, `evaluated`, `fit`), so the
   // values, and everything the search does with them, do not depend on the thread timing.
-  const int threads = options.threads > 0 ? options.threads
-                                          : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+  const int threads = detail::resolve_threads(options.threads);
   const PathFitness fitness = [&](const std::vector<std::array<int, 2>>& batch) {
     std::vector<double> fit(batch.size(), 0.0);
-    std::vector<std::exception_ptr> error(batch.size());
     auto score_one = [&](std::size_t k) {
-      try {
-        const int a = std::min(batch[k][0], batch[k][1]), b = std::max(batch[k][0], batch[k][1]);
-        SelfMatching m = evaluate_backbone(ctx, path_of(a, b), *matcher, options);
-        fit[k] = m.score;
-        evaluated[static_cast<std::size_t>(a * K + b)] = std::move(m);
-      } catch (...) {
-        error[k] = std::current_exception();
-      }
+      const int a = std::min(batch[k][0], batch[k][1]), b = std::max(batch[k][0], batch[k][1]);
+      SelfMatching m = evaluate_backbone(ctx, path_of(a, b), *matcher, options);
+      fit[k] = m.score;
+      evaluated[static_cast<std::size_t>(a * K + b)] = std::move(m);
     };
     if (batch.empty()) return fit;
     // The first candidate is scored here alone; workers are started only when the rest of the
     // batch would take longer than starting them costs (on a loaded machine a new thread may
-    // wait milliseconds for a core). Only the timing depends on this, never the values.
+    // wait milliseconds for a core). Only the timing depends on this, never the values; an
+    // error is the first failing candidate's, in batch order.
     Stopwatch first;
     score_one(0);
     const double rest = first.seconds() * static_cast<double>(batch.size() - 1);
-    const int workers = threads > 1 && rest > 2e-3
-                            ? static_cast<int>(std::min<std::size_t>(static_cast<std::size_t>(threads), batch.size() - 1))
-                            : 1;
-    std::atomic<std::size_t> next{1};
-    auto work = [&]() {
-      for (std::size_t k = next++; k < batch.size(); k = next++) score_one(k);
-    };
-    std::vector<std::thread> pool;
-    for (int t = 1; t < workers; ++t) pool.emplace_back(work);
-    work();
-    for (auto& t : pool) t.join();
-    for (const auto& e : error)
-      if (e) std::rethrow_exception(e);  // the first failing candidate, in batch order
+    detail::parallel_for(batch.size() - 1, rest > 2e-3 ? threads : 1, [&](std::size_t k) { score_one(k + 1); });
     return fit;
   };
   const long long all = static_cast<long long>(K) * (K - 1) / 2;
