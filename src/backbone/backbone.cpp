@@ -2,6 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numeric>
+
+#include <Eigen/Eigenvalues>
 
 #include "skelsym/core/exceptions.h"
 #include "skelsym/core/stopwatch.h"
@@ -10,6 +13,79 @@
 #include "skelsym/skeleton/skeleton_paths.h"
 
 namespace skelsym {
+
+namespace {
+
+// Per end node off P: its direction across P's tangent at its joining node, towards the
+// branch one joining-node radius out along it (0.03 unit-cube units without radii), scaled by
+// the sine of the branch's angle to the tangent (a branch continuing P's direction has no
+// reliable side); zero when unknown.
+std::vector<Vec3> root_directions(const EndNodeContext& ctx, const std::vector<int>& path, const HangingSubtrees& hs) {
+  const SkeletonGraph& g = *ctx.skeleton;
+  const int n = ctx.n();
+  std::vector<Vec3> u(static_cast<std::size_t>(n), Vec3::Zero());
+  auto pos = [&](int v) -> Vec3 { return g.positions.row(v).transpose(); };
+  for (int i = 0; i < n; ++i) {
+    const int e = ctx.end_nodes[static_cast<std::size_t>(i)];
+    const int join = hs.path_position[e] >= 0 ? -1 : hs.joining_node[e];
+    if (join < 0) continue;
+    const int k = hs.path_position[join];
+    const int lo = std::max(0, k - 2), hi = std::min(static_cast<int>(path.size()) - 1, k + 2);
+    if (lo == hi) continue;
+    const Vec3 t = (pos(path[static_cast<std::size_t>(hi)]) - pos(path[static_cast<std::size_t>(lo)])).normalized();
+    // The shortest-path tree rooted at e: parents lead from the joining node out to e.
+    const std::vector<int>& parent = ctx.end_node_parent[static_cast<std::size_t>(i)];
+    const double reach = g.radius.size() == g.num_nodes() && g.radius[join] > 0 ? g.radius[join] : 0.03 / ctx.scale;
+    double walked = 0;
+    int v = join;
+    while (v != e && parent[static_cast<std::size_t>(v)] >= 0 && walked < reach) {
+      walked += (pos(parent[static_cast<std::size_t>(v)]) - pos(v)).norm();
+      v = parent[static_cast<std::size_t>(v)];
+    }
+    const Vec3 r = pos(v) - pos(join);
+    if (r.norm() > 1e-12) u[static_cast<std::size_t>(i)] = (r - r.dot(t) * t) / r.norm();
+  }
+  return u;
+}
+
+// A candidate's matching with its pairs held to one mirror plane at their roots
+// (BackboneOptions::tie_break_sigma_o): the plane's normal is the principal direction of the
+// first matching's left-right root differences; K_p is scaled by each pair's consistency
+// with it and the matching solved again.
+SelfMatching evaluate_root_consistent(const EndNodeContext& ctx, const std::vector<int>& path,
+                                      const GraphMatcher& matcher, const BackboneOptions& options) {
+  NodeAffinity affinity = node_affinity(ctx, path, options.affinity);
+  MatchingProblem problem = matching_problem(ctx, affinity.K, options.affinity);
+  MatchingResult m = matcher.solve(problem);
+  const int n = ctx.n();
+  const std::vector<Vec3> u = root_directions(ctx, path, affinity.split);
+  Eigen::Matrix3d C = Eigen::Matrix3d::Zero();
+  for (int i = 0; i < n; ++i) {
+    const int j = m.assignment[static_cast<std::size_t>(i)];
+    if (j <= i || j >= n || m.assignment[static_cast<std::size_t>(j)] != i) continue;
+    const Vec3 d = u[static_cast<std::size_t>(i)] - u[static_cast<std::size_t>(j)];
+    C += affinity.K(i, j) * d * d.transpose();
+  }
+  if (C.trace() > 1e-12) {
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(C);
+    const Vec3 w = eig.eigenvectors().col(2).normalized();
+    const Eigen::Matrix3d R = Eigen::Matrix3d::Identity() - 2.0 * w * w.transpose();
+    const double so = options.tie_break_sigma_o;
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < n; ++j) {
+        if (i == j || affinity.K(i, j) <= 0) continue;
+        const double e = (u[static_cast<std::size_t>(j)] - R * u[static_cast<std::size_t>(i)]).norm();
+        affinity.K(i, j) *= e < options.affinity.cutoff * so ? std::exp(-e * e / (2 * so * so)) : 0.0;
+      }
+    problem = matching_problem(ctx, affinity.K, options.affinity);
+    m = matcher.solve(problem);
+  }
+  SelfMatching sm = score_matching(ctx, path, affinity, problem, m.assignment, options.score);
+  sm.solver = m.solver;
+  return sm;
+}
+
+}  // namespace
 
 SelfMatching evaluate_backbone(const EndNodeContext& ctx, const std::vector<int>& path,
                                const GraphMatcher& matcher, const BackboneOptions& options) {
@@ -123,8 +199,34 @@ BackboneResult detect_backbone(const SkeletonGraph& input, const BackboneOptions
     result.top.push_back({path_of(c.a, c.b), m.score, m.J, m.penalty, static_cast<int>(m.pairs.size())});
   }
   const auto& best = search.ranked.front();
-  const SelfMatching& m = evaluated[static_cast<std::size_t>(best.a * K + best.b)];
-  result.path = path_of(best.a, best.b);
+  // Weak evidence: the candidates within weak_margin of the best, re-ranked by their roots'
+  // mirror consistency (tie_break_sigma_o).
+  std::size_t winner = 0;
+  SelfMatching tie_broken;
+  double tie_margin = 0;
+  const double within = best.fitness - options.weak_margin * std::max(std::abs(best.fitness), 1e-12);
+  if (options.tie_break_sigma_o > 0 && search.ranked.size() > 1 && search.ranked[1].fitness > within) {
+    std::vector<std::size_t> close;
+    for (std::size_t r = 0; r < search.ranked.size() && search.ranked[r].fitness > within; ++r) close.push_back(r);
+    std::vector<SelfMatching> again(close.size());
+    detail::parallel_for(close.size(), threads, [&](std::size_t k) {
+      const auto& c = search.ranked[close[k]];
+      again[k] = evaluate_root_consistent(ctx, path_of(c.a, c.b), *matcher, options);
+    });
+    std::vector<std::size_t> order(close.size());
+    std::iota(order.begin(), order.end(), 0);
+    // Ties keep the first ranking's order.
+    std::stable_sort(order.begin(), order.end(), [&](std::size_t x, std::size_t y) { return again[x].score > again[y].score; });
+    winner = close[order[0]];
+    tie_broken = again[order[0]];
+    if (order.size() > 1)
+      tie_margin = (again[order[0]].score - again[order[1]].score) / std::max(std::abs(again[order[0]].score), 1e-12);
+    result.tie_broken = true;
+  }
+  const auto& chosen = search.ranked[winner];
+  const SelfMatching& m =
+      result.tie_broken ? tie_broken : evaluated[static_cast<std::size_t>(chosen.a * K + chosen.b)];
+  result.path = path_of(chosen.a, chosen.b);
   if (!m.solver.empty()) result.solver = m.solver;  // e.g. "exact" when `auto` chose it
   result.score = m.score;
   result.J = m.J;
@@ -144,6 +246,11 @@ BackboneResult detect_backbone(const SkeletonGraph& input, const BackboneOptions
       result.confident = false;
       result.warnings.push_back("the best backbone beats the runner-up by only " +
                                 std::to_string(100.0 * result.margin).substr(0, 4) + "% of its score");
+      if (result.tie_broken)
+        result.warnings.push_back("the candidates within " + std::to_string(100.0 * options.weak_margin).substr(0, 4) +
+                                  "% were ranked again by their roots' mirror consistency: the winner was candidate " +
+                                  std::to_string(winner + 1) + " of the first ranking, ahead by " +
+                                  std::to_string(100.0 * tie_margin).substr(0, 4) + "% (docs/backbone.md)");
     }
   }
   const bool any_strong = std::any_of(result.pairs.begin(), result.pairs.end(),

@@ -52,6 +52,7 @@ void write_backbone_report(const std::string& path, const BackboneResult& r,
   doc["penalty"] = r.penalty;
   doc["confident"] = r.confident;
   doc["margin"] = r.margin;
+  doc["tie_broken"] = r.tie_broken;
   doc["warnings"] = r.warnings;
   doc["candidates_evaluated"] = r.candidates_evaluated;
   doc["key_nodes"] = r.key_nodes;
@@ -71,7 +72,8 @@ void write_backbone_report(const std::string& path, const BackboneResult& r,
                     {"max_sdf_relative_difference", a.max_sdf_relative_difference},
                     {"sigma_p", options.score.sigma_p}, {"segment_length", options.score.segment_length},
                     {"population", options.genetic.population}, {"generations", options.genetic.generations},
-                    {"contract_inner_branches", options.contract_inner_branches}};
+                    {"contract_inner_branches", options.contract_inner_branches},
+                    {"weak_margin", options.weak_margin}, {"tie_break_sigma_o", options.tie_break_sigma_o}};
   json seconds = {{"prepare", r.seconds.prepare}, {"search", r.seconds.search}, {"backbone", r.seconds.total}};
   for (const auto& [k, v] : info.seconds) seconds[k] = v;
   doc["seconds"] = seconds;

@@ -297,12 +297,16 @@ MirrorPlane fit_mirror_plane(const SurfaceMesh& m) {
 
 TEST_CASE("animals in a symmetric rest pose: every pair mirrors across the model's plane", "[backbone][real][slow]") {
   // Labels from the models' own extrinsic symmetry (the plane is fitted and checked, below).
-  // Failing models are listed in docs/backbone.md (limits): armadillo, the HSIS cow's udder.
+  // The armadillos are labelled by their extreme points instead (below). The HSIS cow is the
+  // weak detection that the tie-break decides (BackboneOptions::tie_break_sigma_o): without
+  // it the tail pairs with a hind foot and the udder with a spur on the rump; with it, horns,
+  // ears, eyes and both pairs of feet (docs/backbone.md).
   for (const auto& [file, min_pairs] : std::vector<std::pair<std::string, int>>{
            {"meshes/cgal/camel.off", 2},       {"meshes/cgal/cow.off", 2},
            {"meshes/cgal/dino.off", 2},        {"meshes/cgal/triceratops.off", 2},
            {"meshes/common3d/spot.obj", 2},    {"meshes/hsis_rigged/wolf_clean.obj", 2},
-           {"meshes/libigl/elephant.obj", 2},  {"meshes/libigl/camel_b.obj", 2}}) {
+           {"meshes/libigl/elephant.obj", 2},  {"meshes/libigl/camel_b.obj", 2},
+           {"meshes/hsis_rigged/cow_clean.obj", 4}}) {
     INFO(file);
     const SurfaceMesh mesh = read_mesh(shared_data(file));
     const MirrorPlane plane = fit_mirror_plane(mesh);
@@ -341,4 +345,28 @@ TEST_CASE("survey: pairs against the fitted mirror plane on every animal and hum
            << '%';
     WARN(line.str() << (r.confident ? "" : " (weak)"));
   }
+}
+
+TEST_CASE("the tie-break decides weak detections only", "[backbone][real]") {
+  // BackboneOptions::tie_break_sigma_o re-ranks the candidates within weak_margin of the best.
+  // A confident detection (the CGAL bear: margin 54%) must come out the same with it; the HSIS
+  // cow (margin 0.2%) is decided by it and still reported as weak evidence.
+  auto detect = [](const std::string& file, double sigma_o) {
+    SkeletonExtractionOptions so;
+    so.repair.keep_largest_component = true;
+    BackboneOptions o = BackboneOptions::recommended();
+    o.tie_break_sigma_o = sigma_o;
+    return detect_backbone(extract_skeleton(read_mesh(shared_data(file)), so).skeleton, o);
+  };
+  const BackboneResult bear = detect("meshes/cgal/bear.off", 0.3), bear0 = detect("meshes/cgal/bear.off", 0.0);
+  CHECK(bear.confident);
+  CHECK_FALSE(bear.tie_broken);
+  CHECK(bear.path == bear0.path);
+  CHECK(bear.pairs.size() == bear0.pairs.size());
+  const BackboneResult cow = detect("meshes/hsis_rigged/cow_clean.obj", 0.3);
+  CHECK(cow.tie_broken);
+  CHECK_FALSE(cow.confident);
+  const BackboneResult cow0 = detect("meshes/hsis_rigged/cow_clean.obj", 0.0);
+  CHECK_FALSE(cow0.tie_broken);
+  CHECK(cow.path != cow0.path);  // the first ranking's winner runs P into a hind leg
 }

@@ -35,7 +35,8 @@ int main(int argc, char** argv) {
   app.add_option("--solver", solver, "graph matching: auto | fgm | spectral-ipfp | exact")->capture_default_str()
       ->check(CLI::IsMember({"auto", "fgm", "spectral-ipfp", "ipfp", "exact"}));
   app.add_flag("--paper", paper,
-               "the paper's reading: σ_b 0.04, no stem relaxation, no taper term, no relative SDF cut-off (unless given)");
+               "the paper's reading: σ_b 0.04, no stem relaxation, no taper term, no relative SDF cut-off, no "
+               "tie-break of weak detections (unless given)");
   app.add_flag("-q,--quiet", quiet, "print errors only");
   auto* af = app.add_option_group("Affinity", "node and edge affinities (SIS §4.1), unit-cube units");
   CLI::Option* sigma_b_flag = af->add_option("--sigma-b", opt.affinity.sigma_b, "σ_b joining-position tolerance (paper 0.04)")->capture_default_str();
@@ -47,6 +48,9 @@ int main(int argc, char** argv) {
                  "end nodes whose SDF differ by this relative amount or more cannot match (not in the paper; 0 = off)")
       ->capture_default_str();
   af->add_option("--sigma-d", opt.affinity.sigma_d, "σ_d path-length tolerance")->capture_default_str();
+  CLI::Option* tie_flag = af->add_option("--tie-break-sigma-o", opt.tie_break_sigma_o,
+                 "weak detections: re-rank the candidates within the weak margin by their roots' mirror "
+                 "consistency with this tolerance (not in the paper; 0 = off)")->capture_default_str();
   af->add_option("--sigma-p", opt.score.sigma_p, "σ_p unused-segment penalty")->capture_default_str();
   af->add_option("--self-affinity", opt.affinity.self_affinity, "K_p of an unpaired end node")->capture_default_str();
   af->add_option("--knn", opt.affinity.knn, "k of the end-node kNN graph")->capture_default_str();
@@ -72,6 +76,7 @@ int main(int argc, char** argv) {
       opt.affinity.max_stem = p.affinity.max_stem;
       if (sigma_r_flag->count() == 0) opt.affinity.sigma_r = p.affinity.sigma_r;
       if (sdf_rel_flag->count() == 0) opt.affinity.max_sdf_relative_difference = p.affinity.max_sdf_relative_difference;
+      if (tie_flag->count() == 0) opt.tie_break_sigma_o = p.tie_break_sigma_o;
     }
     opt.search = search == "genetic" ? SearchMode::Genetic
                  : search == "exhaustive" ? SearchMode::Exhaustive : SearchMode::Auto;
@@ -103,7 +108,7 @@ int main(int argc, char** argv) {
       std::printf("%s: backbone of %zu nodes, %zu pairs, %zu self | score %.4f (J %.4f, penalty %.4f)%s | %d of %d "
                   "key-node paths (%s, %s) | seconds: skeleton %.2f, backbone %.3f\n",
                   mesh_path.c_str(), r.path.size(), r.pairs.size(), r.self_nodes.size(), r.score, r.J,
-                  r.penalty, r.confident ? "" : ", WEAK", r.candidates_evaluated,
+                  r.penalty, r.confident ? "" : r.tie_broken ? ", WEAK (tie-broken)" : ", WEAK", r.candidates_evaluated,
                   r.key_nodes * (r.key_nodes - 1) / 2, r.search.c_str(), r.solver.c_str(), skeleton_seconds,
                   r.seconds.total);
     }

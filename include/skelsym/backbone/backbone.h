@@ -41,6 +41,15 @@ struct BackboneOptions {
   /// path) by less than this fraction of |best|, or when no pair has K_p ≥ weak_affinity.
   double weak_margin = 0.05;
   double weak_affinity = 0.3;
+  /// Deviation (0 = off, the paper): when the detection is weak by `weak_margin`, the
+  /// candidates within that margin of the best are ranked again with their pairs held to one
+  /// mirror plane at their roots, with tolerance σ_o: each end node's direction across P where
+  /// its branch leaves P (one joining-node radius out) must be the mirror image of its
+  /// partner's across the plane that the candidate's first matching spans (K_p × g(e, σ_o),
+  /// e = |u_j − R u_i|, cut off at 2σ_o; matching solved again). Only a tie-break: on
+  /// skeletons this direction is noisy (true pairs of the CGAL bear and the cheburashka have
+  /// e up to 0.9), so it would cost confident detections their pairs (docs/backbone.md).
+  double tie_break_sigma_o = 0.0;
 
   /// The paper's reading, exactly (SIS §4 and §6 defaults; NOTES.md): the struct's defaults.
   static BackboneOptions paper() { return {}; }
@@ -48,14 +57,16 @@ struct BackboneOptions {
   /// The measured improvements over the paper (docs/backbone.md gives each one's effect):
   /// σ_b = 0.06, limbs of one sub-tree matchable through a stem up to 0.12, the branch
   /// taper-profile term with σ_r = 0.1, and no match between end nodes whose SDF differ by a
-  /// relative 0.2 or more (inner-branch contraction measured to hurt, so off). What the tools
-  /// use by default.
+  /// relative 0.2 or more, and weak detections re-ranked by the roots' mirror consistency
+  /// (σ_o = 0.3; inner-branch contraction measured to hurt, so off). What the tools use by
+  /// default.
   static BackboneOptions recommended() {
     BackboneOptions o;
     o.affinity.sigma_b = 0.06;
     o.affinity.max_stem = 0.12;
     o.affinity.sigma_r = 0.1;
     o.affinity.max_sdf_relative_difference = 0.2;
+    o.tie_break_sigma_o = 0.3;
     return o;
   }
 };
@@ -89,6 +100,9 @@ struct BackboneResult {
   std::vector<BackboneCandidate> top;  ///< best candidates, best first (top[0] is P*)
   double margin = 0.0;               ///< (best − runner-up) / |best|
   bool confident = true;             ///< false when the evidence is weak (see `warnings`)
+  /// The weak detection was decided by the roots' mirror consistency (tie_break_sigma_o):
+  /// path, pairs and score are the re-ranked winner's; `top` and `margin` stay the first ranking's.
+  bool tie_broken = false;
   std::vector<std::string> warnings;
   double contracted_branches = 0;    ///< inner branches contracted before matching
   struct Seconds {
