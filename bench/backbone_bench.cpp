@@ -94,8 +94,8 @@ int main(int argc, char** argv) {
     int pairs, forks;
     bool extra;
   };
-  std::printf("| end nodes | key nodes | C(K,2) | auto: search | auto: seconds | auto, 1 thread: seconds | genetic: evaluations | genetic: seconds | exhaustive: seconds | GA = exhaustive optimum (of 10 seeds) |\n");
-  std::printf("|---|---|---|---|---|---|---|---|---|---|\n");
+  std::printf("| end nodes | key nodes | C(K,2) | auto: search | auto: seconds | auto, 1 thread: seconds | genetic: evaluations | genetic: seconds | exhaustive: seconds | GA = exhaustive optimum (of 10 seeds) | weak, tie-broken |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|---|---|\n");
   for (const Size sz : {Size{1, 0, true}, Size{3, 0, false}, Size{4, 1, false}, Size{5, 2, false}}) {
     const SkeletonGraph g = stick_figure(sz.pairs, sz.forks, sz.extra, 7);
     const KeyGraph kg = key_graph(g);
@@ -119,18 +119,22 @@ int main(int argc, char** argv) {
       re = detect_backbone(g, ex);
       te.push_back(re.seconds.total);
     }
-    int optimal = 0;
+    int optimal = 0, tie_broken = 0;
     for (std::uint64_t seed = 1; seed <= 10; ++seed) {
       BackboneOptions s = ga;
       s.genetic.seed = seed;
-      if (detect_backbone(g, s).score >= re.score - 1e-12) ++optimal;
+      // The search's optimum: the first ranking's best (a weak detection's tie-break may report
+      // another candidate, the same one for both searches when they rank alike).
+      if (detect_backbone(g, s).top.front().score >= re.top.front().score - 1e-12) ++optimal;
+      tie_broken += re.tie_broken ? 1 : 0;
     }
     if (r1.path != ra.path || r1.score != ra.score) {
       std::fprintf(stderr, "error: 1 thread and %d threads disagree\n", std::max(1, static_cast<int>(std::thread::hardware_concurrency())));
       return 1;
     }
-    std::printf("| %zu | %d | %d | %s | %.4f | %.4f | %d | %.4f | %.4f | %d / 10 |\n", kg.end_nodes.size(), K,
-                K * (K - 1) / 2, ra.search.c_str(), median(ta), median(t1), rg.candidates_evaluated, median(tg), median(te), optimal);
+    std::printf("| %zu | %d | %d | %s | %.4f | %.4f | %d | %.4f | %.4f | %d / 10 | %s |\n", kg.end_nodes.size(), K,
+                K * (K - 1) / 2, ra.search.c_str(), median(ta), median(t1), rg.candidates_evaluated, median(tg), median(te), optimal,
+                tie_broken > 0 ? "yes" : "no");
     std::fflush(stdout);
   }
   return 0;
