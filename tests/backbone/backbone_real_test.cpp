@@ -198,6 +198,69 @@ TEST_CASE("quadrupeds: front legs and hind legs paired, head and tail unpaired",
 
 namespace {
 
+// The two feet of one half of a posed quadruped (`front` along -axis when head_low): the lowest
+// vertex of the half, and the lowest one farther than 15% of the diagonal from it; each
+// labelled at the centroid of its own lowest band (extreme_region, kept to 8% of the diagonal
+// around that vertex, so that two hooves at one height are not merged).
+std::array<Vec3, 2> two_lowest(const SurfaceMesh& m, int axis, int up, bool low_half) {
+  const double mid = 0.5 * (m.V.col(axis).minCoeff() + m.V.col(axis).maxCoeff());
+  const double diagonal = bounding_box_diagonal(m.V);
+  auto in_half = [=](const Vec3& p) { return (p(axis) < mid) == low_half; };
+  auto lowest = [&](const std::function<bool(const Vec3&)>& allowed) {
+    int best = -1;
+    for (int i = 0; i < m.num_vertices(); ++i) {
+      const Vec3 p = m.V.row(i).transpose();
+      if (allowed(p) && (best < 0 || p(up) < m.V(best, up))) best = i;
+    }
+    const Vec3 at = m.V.row(best).transpose();
+    return std::make_pair(at, region(m, [=](const Vec3& p) {
+                            return allowed(p) && (p - at).norm() < 0.08 * diagonal ? -p(up) : -1e300;
+                          }));
+  };
+  const auto first = lowest(in_half);
+  const Vec3 first_at = first.first;
+  const auto second = lowest([=](const Vec3& p) { return in_half(p) && (p - first_at).norm() > 0.15 * diagonal; });
+  return {first.second, second.second};
+}
+
+}  // namespace
+
+TEST_CASE("posed quadrupeds: the feet paired within the front and within the hind half", "[backbone][real][slow]") {
+  // Labels from each model's own geometry (its up and body axes read off the model): the two
+  // lowest parts of each half along the body are that half's feet. The models are posed (a
+  // charging bull, an elephant raising its trunk, a standing horse), so no mirror plane fits
+  // them; a foot must be paired with the other foot of its half, and every foot must be
+  // paired. Other pairs (the bull's horns, the elephant's ears) are not labelled here.
+  struct Case { std::string file; int axis, up; };
+  for (const Case& c : std::vector<Case>{{"meshes/cgal/bull.off", 0, 1},
+                                         {"meshes/cgal/elephant.off", 0, 1},
+                                         {"meshes/common3d/horse.ply", 1, 2}}) {
+    INFO(c.file);
+    const SurfaceMesh mesh = read_mesh(shared_data(c.file));
+    const double diagonal = bounding_box_diagonal(mesh.V);
+    std::vector<Label> labels;
+    for (const bool low : {true, false}) {
+      const auto feet = two_lowest(mesh, c.axis, c.up, low);
+      const std::string half = low ? "low-half foot " : "high-half foot ";
+      labels.push_back({half + "A", feet[0]});
+      labels.push_back({half + "B", feet[1]});
+    }
+    const BackboneResult r = detect_backbone(extract_skeleton(mesh).skeleton, BackboneOptions::recommended());
+    std::set<std::set<std::string>> foot_pairs;
+    for (const auto& p : r.pairs) {
+      const std::string a = label_of(labels, r.skeleton.positions.row(p.a_node).transpose(), 0.1 * diagonal);
+      const std::string b = label_of(labels, r.skeleton.positions.row(p.b_node).transpose(), 0.1 * diagonal);
+      INFO("pair " << a << " + " << b << " (K_p " << p.affinity << ")");
+      CHECK((a == "?") == (b == "?"));  // a foot pairs with a foot
+      if (a != "?") foot_pairs.insert({a, b});
+    }
+    CHECK(foot_pairs == std::set<std::set<std::string>>{{"low-half foot A", "low-half foot B"},
+                                                        {"high-half foot A", "high-half foot B"}});
+  }
+}
+
+namespace {
+
 // A pair (a, b) is right when the mirror of one tip lands within 5% of the diagonal of the
 // other; the mirror of a point is the partner of its nearest ground-truth sample. Checks that
 // every pair is right and that there are at least `min_pairs` (and at most `max_pairs`).
