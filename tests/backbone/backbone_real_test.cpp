@@ -34,12 +34,15 @@ Vec3 region(const SurfaceMesh& m, const std::function<double(const Vec3&)>& scor
   return skelsym::test::extreme_region(m, score);
 }
 
-// A human standing along axis `up` with hands spread along `lateral`.
-std::vector<Label> human_labels(const SurfaceMesh& m, int up, int lateral) {
+// A human standing along axis `up` with hands spread along `lateral`. The hands are the
+// lateral extremes below `hand_height` (a fraction of the height; below the shoulders of a
+// figure whose shoulder spikes stick out further than its hands, the libigl knight).
+std::vector<Label> human_labels(const SurfaceMesh& m, int up, int lateral, double hand_height = 1.0) {
   const double c = 0.5 * (m.V.col(lateral).minCoeff() + m.V.col(lateral).maxCoeff());
+  const double top = m.V.col(up).minCoeff() + hand_height * (m.V.col(up).maxCoeff() - m.V.col(up).minCoeff());
   return {{"head", region(m, [=](const Vec3& p) { return p(up); })},
-          {"left hand", region(m, [=](const Vec3& p) { return p(lateral); })},
-          {"right hand", region(m, [=](const Vec3& p) { return -p(lateral); })},
+          {"left hand", region(m, [=](const Vec3& p) { return p(up) <= top ? p(lateral) : -1e300; })},
+          {"right hand", region(m, [=](const Vec3& p) { return p(up) <= top ? -p(lateral) : -1e300; })},
           {"left foot", region(m, [=](const Vec3& p) { return p(lateral) > c ? -p(up) : -1e300; })},
           {"right foot", region(m, [=](const Vec3& p) { return p(lateral) < c ? -p(up) : -1e300; })}};
 }
@@ -97,6 +100,10 @@ TEST_CASE("humans: hands with hands, feet with feet, the head on the backbone", 
     const SurfaceMesh mesh = read_mesh(shared_data(file));
     check_pairs(file, human_labels(mesh, up, 0), bounding_box_diagonal(mesh.V), expected);
   }
+  // The libigl knight (a coarse armoured figure, 2.5k vertices) with spikes on its shoulders.
+  const SurfaceMesh knight = read_mesh(shared_data("meshes/libigl/decimated-knight.off"));
+  check_pairs("meshes/libigl/decimated-knight.off", human_labels(knight, 1, 0, 0.6), bounding_box_diagonal(knight.V),
+              expected);
 }
 
 // An upright figure along y with hands spread along x and ears on top of the head (the
