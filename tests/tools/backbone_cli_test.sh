@@ -27,6 +27,16 @@ for p in d["pairs"]:
     assert abs(p["a"][1] - p["b"][1]) < 0.1, "pair not at one height: %s" % p
 assert len(d["self"]) == 1 and d["self"][0][1] > 0.3, "head expected on the backbone"
 assert d["backbone"]["nodes"] and len(d["backbone"]["points"]) == len(d["backbone"]["nodes"])
+# homer's detection is confident: nothing re-ranked, and the options name the tie-break's tolerance
+assert d["confident"] is True and d["tie_broken"] is False, "homer: confident, not tie-broken"
+assert d["options"]["tie_break_sigma_o"] == 0.3 and d["options"]["weak_margin"] == 0.05
+PY
+# --paper turns the tie-break off
+expect 0 "backbone, paper" -- "$tool" "$mesh" --skeleton "$work/s.json" -o "$work/p.json" --paper -q
+python3 - "$work/p.json" <<'PY' || fails=$((fails+1))
+import json, sys
+d = json.load(open(sys.argv[1]))
+assert d["options"]["tie_break_sigma_o"] == 0.0, "--paper keeps the tie-break"
 PY
 grep -q "^g backbone" "$work/r1.obj" && grep -q "^g pairs" "$work/r1.obj" || { echo "FAIL obj groups"; fails=$((fails+1)); }
 # bad input

@@ -159,10 +159,10 @@ int main(int argc, char** argv) {
     clock.restart();
     std::vector<int> backbone;
     std::vector<EndNodePair> pairs;
-    bool confident = true;
+    bool confident = true, tie_broken = false;
     if (backbone_path.empty()) {
       const BackboneResult b = detect_backbone(skeleton, bopt);
-      backbone = b.path, pairs = b.pairs, confident = b.confident;
+      backbone = b.path, pairs = b.pairs, confident = b.confident, tie_broken = b.tie_broken;
       skeleton = b.skeleton;  // the skeleton the ids refer to
     } else {
       const BackboneReport b = read_backbone_report(backbone_path);
@@ -186,7 +186,8 @@ int main(int argc, char** argv) {
       // A proxy's skeleton misled the backbone on the armadillos, always flagged weak
       // (docs/benchmarks.md): say how to get the full mesh's.
       if (!confident)
-        std::fprintf(stderr, "skelsym-symmetrize: warning: the backbone detection was weak%s\n",
+        std::fprintf(stderr, "skelsym-symmetrize: warning: the backbone detection was weak%s%s\n",
+                     tie_broken ? "; decided by the roots' mirror consistency (docs/backbone.md)" : "",
                      proxy_skeleton ? " (on a decimated proxy's skeleton; --proxy-above-faces 0 contracts the full mesh)"
                                     : "");
       for (const auto& w : warnings) std::fprintf(stderr, "skelsym-symmetrize: warning: %s\n", w.c_str());
