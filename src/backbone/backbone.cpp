@@ -48,37 +48,38 @@ std::vector<Vec3> root_directions(const EndNodeContext& ctx, const std::vector<i
   return u;
 }
 
-// A candidate's matching with its pairs held to one mirror plane at their roots
-// (BackboneOptions::tie_break_sigma_o): the plane's normal is the principal direction of the
-// first matching's left-right root differences; K_p is scaled by each pair's consistency
-// with it and the matching solved again.
-SelfMatching evaluate_root_consistent(const EndNodeContext& ctx, const std::vector<int>& path,
-                                      const GraphMatcher& matcher, const BackboneOptions& options) {
+// A candidate's matching (SIS §4.1). With sigma_o > 0 its pairs are then held to one mirror
+// plane at their roots (BackboneOptions::tie_break_sigma_o): the plane's normal is the
+// principal direction of the first matching's left-right root differences; K_p is scaled by
+// each pair's consistency with it and the matching solved again.
+SelfMatching evaluate(const EndNodeContext& ctx, const std::vector<int>& path, const GraphMatcher& matcher,
+                      const BackboneOptions& options, double sigma_o) {
   NodeAffinity affinity = node_affinity(ctx, path, options.affinity);
   MatchingProblem problem = matching_problem(ctx, affinity.K, options.affinity);
   MatchingResult m = matcher.solve(problem);
-  const int n = ctx.n();
-  const std::vector<Vec3> u = root_directions(ctx, path, affinity.split);
-  Eigen::Matrix3d C = Eigen::Matrix3d::Zero();
-  for (int i = 0; i < n; ++i) {
-    const int j = m.assignment[static_cast<std::size_t>(i)];
-    if (j <= i || j >= n || m.assignment[static_cast<std::size_t>(j)] != i) continue;
-    const Vec3 d = u[static_cast<std::size_t>(i)] - u[static_cast<std::size_t>(j)];
-    C += affinity.K(i, j) * d * d.transpose();
-  }
-  if (C.trace() > 1e-12) {
-    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(C);
-    const Vec3 w = eig.eigenvectors().col(2).normalized();
-    const Eigen::Matrix3d R = Eigen::Matrix3d::Identity() - 2.0 * w * w.transpose();
-    const double so = options.tie_break_sigma_o;
-    for (int i = 0; i < n; ++i)
-      for (int j = 0; j < n; ++j) {
-        if (i == j || affinity.K(i, j) <= 0) continue;
-        const double e = (u[static_cast<std::size_t>(j)] - R * u[static_cast<std::size_t>(i)]).norm();
-        affinity.K(i, j) *= e < options.affinity.cutoff * so ? std::exp(-e * e / (2 * so * so)) : 0.0;
-      }
-    problem = matching_problem(ctx, affinity.K, options.affinity);
-    m = matcher.solve(problem);
+  if (sigma_o > 0) {
+    const int n = ctx.n();
+    const std::vector<Vec3> u = root_directions(ctx, path, affinity.split);
+    Eigen::Matrix3d C = Eigen::Matrix3d::Zero();
+    for (int i = 0; i < n; ++i) {
+      const int j = m.assignment[static_cast<std::size_t>(i)];
+      if (j <= i || j >= n || m.assignment[static_cast<std::size_t>(j)] != i) continue;
+      const Vec3 d = u[static_cast<std::size_t>(i)] - u[static_cast<std::size_t>(j)];
+      C += affinity.K(i, j) * d * d.transpose();
+    }
+    if (C.trace() > 1e-12) {
+      const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(C);
+      const Vec3 w = eig.eigenvectors().col(2).normalized();
+      const Eigen::Matrix3d R = Eigen::Matrix3d::Identity() - 2.0 * w * w.transpose();
+      for (int i = 0; i < n; ++i)
+        for (int j = 0; j < n; ++j) {
+          if (i == j || affinity.K(i, j) <= 0) continue;
+          const double e = (u[static_cast<std::size_t>(j)] - R * u[static_cast<std::size_t>(i)]).norm();
+          affinity.K(i, j) *= e < options.affinity.cutoff * sigma_o ? std::exp(-e * e / (2 * sigma_o * sigma_o)) : 0.0;
+        }
+      problem = matching_problem(ctx, affinity.K, options.affinity);
+      m = matcher.solve(problem);
+    }
   }
   SelfMatching sm = score_matching(ctx, path, affinity, problem, m.assignment, options.score);
   sm.solver = m.solver;
@@ -89,12 +90,7 @@ SelfMatching evaluate_root_consistent(const EndNodeContext& ctx, const std::vect
 
 SelfMatching evaluate_backbone(const EndNodeContext& ctx, const std::vector<int>& path,
                                const GraphMatcher& matcher, const BackboneOptions& options) {
-  const NodeAffinity affinity = node_affinity(ctx, path, options.affinity);
-  const MatchingProblem problem = matching_problem(ctx, affinity.K, options.affinity);
-  const MatchingResult m = matcher.solve(problem);
-  SelfMatching sm = score_matching(ctx, path, affinity, problem, m.assignment, options.score);
-  sm.solver = m.solver;
-  return sm;
+  return evaluate(ctx, path, matcher, options, 0.0);
 }
 
 BackboneResult detect_backbone(const SkeletonGraph& input, const BackboneOptions& options) {
@@ -211,7 +207,7 @@ BackboneResult detect_backbone(const SkeletonGraph& input, const BackboneOptions
     std::vector<SelfMatching> again(close.size());
     detail::parallel_for(close.size(), threads, [&](std::size_t k) {
       const auto& c = search.ranked[close[k]];
-      again[k] = evaluate_root_consistent(ctx, path_of(c.a, c.b), *matcher, options);
+      again[k] = evaluate(ctx, path_of(c.a, c.b), *matcher, options, options.tie_break_sigma_o);
     });
     std::vector<std::size_t> order(close.size());
     std::iota(order.begin(), order.end(), 0);

@@ -481,13 +481,11 @@ void SkeletonMirror::refine_centre_planes(const MatX3d& V, const std::vector<int
     std::vector<std::size_t> last_kept;
     for (int round = 0; round < rounds; ++round) {
       std::vector<std::pair<double, std::size_t>> residual;
-      std::vector<Vec3> partner(M.size());
       for (std::size_t i = 0; i < M.size(); ++i) {
         const Vec3 x = V.row(M[i].v).transpose();
         const Vec3 image = x - 2.0 * (w.dot(x - M[i].origin) - offset) * w;
         partner_id[i] = tree.nearest(image);
-        partner[i] = V.row(partner_id[i]).transpose();
-        residual.push_back({(image - partner[i]).squaredNorm(), i});
+        residual.push_back({(image - V.row(partner_id[i]).transpose()).squaredNorm(), i});
       }
       std::sort(residual.begin(), residual.end());
       const std::size_t keep = std::max<std::size_t>(10, 2 * residual.size() / 3);
@@ -503,7 +501,7 @@ void SkeletonMirror::refine_centre_planes(const MatX3d& V, const std::vector<int
       Eigen::Matrix3d C = Eigen::Matrix3d::Zero();
       for (std::size_t r = 0; r < keep; ++r) {
         const std::size_t i = residual[r].second;
-        const Vec3 d = V.row(M[i].v).transpose() - partner[i];
+        const Vec3 d = (V.row(M[i].v) - V.row(partner_id[i])).transpose();
         C += d * d.transpose();
       }
       const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(C);
@@ -515,7 +513,7 @@ void SkeletonMirror::refine_centre_planes(const MatX3d& V, const std::vector<int
       double o = 0;
       for (std::size_t r = 0; r < keep; ++r) {
         const std::size_t i = residual[r].second;
-        o += w_new.dot(0.5 * (V.row(M[i].v).transpose() + partner[i]) - M[i].origin);
+        o += w_new.dot(0.5 * (V.row(M[i].v) + V.row(partner_id[i])).transpose() - M[i].origin);
       }
       w = w_new, offset = o / static_cast<double>(keep);
     }
