@@ -5,6 +5,8 @@
 #include <limits>
 #include <numeric>
 
+#include <Eigen/Eigenvalues>
+
 #include "skelsym/core/exceptions.h"
 
 namespace skelsym {
@@ -89,6 +91,117 @@ double profile_difference(const std::vector<double>& a, const std::vector<double
   return d / static_cast<double>(a.size());
 }
 
+// Planar star junctions (AffinityOptions::star_min_branches): junctions joined by key-graph
+// branches shorter than the larger of their radii are one cluster; its leaving branches are
+// ordered by angle about the normal of the plane their directions span.
+std::vector<StarJunction> find_stars(const EndNodeContext& ctx, const AffinityOptions& options) {
+  const SkeletonGraph& g = *ctx.skeleton;
+  const KeyGraph& kg = ctx.key;
+  const int N = g.num_nodes();
+  const bool has_radius = g.radius.size() == N;
+  // Without radii (a skeleton read from a file may have none), a unit-cube 0.03 stands in.
+  auto radius = [&](int v) { return has_radius && g.radius[v] > 0.0 ? g.radius[v] : 0.03 / ctx.scale; };
+  std::vector<int> root(static_cast<std::size_t>(N));
+  std::iota(root.begin(), root.end(), 0);
+  auto find = [&](int v) {
+    while (root[static_cast<std::size_t>(v)] != v) v = root[static_cast<std::size_t>(v)] = root[static_cast<std::size_t>(root[static_cast<std::size_t>(v)])];
+    return v;
+  };
+  auto is_junction = [&](int v) { return kg.degree[static_cast<std::size_t>(v)] >= 3; };
+  std::vector<char> short_branch(kg.branches.size(), 0);
+  for (std::size_t b = 0; b < kg.branches.size(); ++b) {
+    const Branch& br = kg.branches[b];
+    if (br.from == br.to || !is_junction(br.from) || !is_junction(br.to)) continue;
+    if (br.length < std::max(radius(br.from), radius(br.to))) {
+      short_branch[b] = 1;
+      root[static_cast<std::size_t>(find(br.from))] = find(br.to);
+    }
+  }
+  std::vector<StarJunction> stars;
+  std::vector<char> in(static_cast<std::size_t>(N), 0);
+  for (int c = 0; c < N; ++c) {
+    if (!is_junction(c) || find(c) != c) continue;
+    StarJunction star;
+    for (int v = 0; v < N; ++v)
+      if (is_junction(v) && find(v) == c) star.nodes.push_back(v);
+    for (std::size_t b = 0; b < kg.branches.size(); ++b)
+      if (short_branch[b] && find(kg.branches[b].from) == c)
+        star.nodes.insert(star.nodes.end(), kg.branches[b].nodes.begin() + 1, kg.branches[b].nodes.end() - 1);
+    std::sort(star.nodes.begin(), star.nodes.end());
+    const std::vector<int> cluster = star.nodes;
+    for (const int v : cluster) in[static_cast<std::size_t>(v)] = 1;
+    Vec3 centre = Vec3::Zero();
+    double r = 0.0;
+    for (const int v : star.nodes)
+      if (is_junction(v)) {
+        centre += g.positions.row(v).transpose();
+        r = std::max(r, radius(v));
+      }
+    centre /= static_cast<double>(std::count_if(star.nodes.begin(), star.nodes.end(), is_junction));
+    // Leaving branches, walked from the cluster outwards.
+    std::vector<std::vector<int>> walks;
+    for (std::size_t b = 0; b < kg.branches.size(); ++b) {
+      if (short_branch[b]) continue;
+      const Branch& br = kg.branches[b];
+      if (in[static_cast<std::size_t>(br.from)]) walks.push_back(br.nodes);
+      if (in[static_cast<std::size_t>(br.to)]) walks.emplace_back(br.nodes.rbegin(), br.nodes.rend());
+    }
+    if (static_cast<int>(walks.size()) >= options.star_min_branches) {
+      std::vector<Vec3> dir;
+      for (const auto& w : walks) {
+        Vec3 q = g.positions.row(w.back()).transpose();
+        for (std::size_t k = 1; k < w.size(); ++k)
+          if ((g.positions.row(w[k]).transpose() - centre).norm() > options.star_exit_radii * r) {
+            q = g.positions.row(w[k]).transpose();
+            break;
+          }
+        const Vec3 d = q - centre;
+        dir.push_back(d.norm() > 0.0 ? Vec3(d.normalized()) : Vec3::Zero());
+      }
+      Eigen::Matrix3d C = Eigen::Matrix3d::Zero();
+      for (const Vec3& d : dir) C += d * d.transpose();
+      const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(C);
+      if (C.trace() > 0.0 && eig.eigenvalues()(0) < options.star_flatness * C.trace()) {
+        const Vec3 e1 = eig.eigenvectors().col(2), e2 = eig.eigenvectors().col(1);
+        std::vector<std::pair<double, int>> order;
+        for (std::size_t k = 0; k < walks.size(); ++k)
+          order.push_back({std::atan2(dir[k].dot(e2), dir[k].dot(e1)), walks[k][1]});
+        std::sort(order.begin(), order.end());
+        for (const auto& o : order) star.exits.push_back(o.second);
+        // Tie groups: runs of exits closer than star_tie_degrees, around the circle.
+        const int m = static_cast<int>(order.size());
+        const double tie = options.star_tie_degrees * M_PI / 180.0;
+        auto gap = [&](int k) {  // from exit k to exit k + 1
+          const double d = order[static_cast<std::size_t>((k + 1) % m)].first - order[static_cast<std::size_t>(k)].first;
+          return d < 0.0 ? d + 2.0 * M_PI : d;
+        };
+        int start = 0;  // a run starts after a wide gap (if every gap is narrow, one group)
+        while (start < m && !(gap((start + m - 1) % m) >= tie)) ++start;
+        star.tie.assign(static_cast<std::size_t>(m), 0);
+        if (start < m) {
+          int group = 0;
+          for (int t = 0; t < m; ++t) {
+            const int k = (start + t) % m;
+            if (t > 0 && gap((k + m - 1) % m) >= tie) ++group;
+            star.tie[static_cast<std::size_t>(k)] = group;
+          }
+        }
+        // The exit each end node lies beyond: walk its shortest-path tree from the cluster.
+        for (int i = 0; i < ctx.n(); ++i) {
+          const std::vector<int>& parent = ctx.end_node_parent[static_cast<std::size_t>(i)];
+          int v = star.nodes.front();
+          while (v >= 0 && in[static_cast<std::size_t>(v)]) v = parent[static_cast<std::size_t>(v)];
+          const auto it = std::find(star.exits.begin(), star.exits.end(), v);
+          star.end_exit.push_back(it == star.exits.end() ? -1 : static_cast<int>(it - star.exits.begin()));
+        }
+        stars.push_back(std::move(star));
+      }
+    }
+    for (const int v : cluster) in[static_cast<std::size_t>(v)] = 0;
+  }
+  return stars;
+}
+
 }  // namespace
 
 EndNodeContext make_end_node_context(const SkeletonGraph& skeleton, const AffinityOptions& options) {
@@ -149,11 +262,12 @@ EndNodeContext make_end_node_context(const SkeletonGraph& skeleton, const Affini
     for (int j = i + 1; j < n; ++j)
       if (std::isfinite(ctx.sdf(i)) && std::isfinite(ctx.sdf(j))) sum += std::abs(ctx.sdf(i) - ctx.sdf(j)), ++count;
   ctx.gamma = count > 0 ? sum / count : 0.0;
+  if (options.star_min_branches > 0) ctx.stars = find_stars(ctx, options);
   return ctx;
 }
 
 NodeAffinity node_affinity(const EndNodeContext& ctx, const std::vector<int>& path,
-                           const AffinityOptions& options) {
+                           const AffinityOptions& options, int star_variant) {
   const SkeletonGraph& g = *ctx.skeleton;
   const int n = ctx.n();
   NodeAffinity out;
@@ -172,6 +286,58 @@ NodeAffinity node_affinity(const EndNodeContext& ctx, const std::vector<int>& pa
       if (out.split.path_position[static_cast<std::size_t>(e)] < 0) side[static_cast<std::size_t>(i)] = side_of_path(g, out.split, adj, e);
     }
   }
+
+  // Stars P runs through: the exits of P's two branches there (star_min_branches).
+  struct StarOnPath { const StarJunction* star; int p, q, fixed; };
+  std::vector<StarOnPath> stars;
+  for (const StarJunction& star : ctx.stars) {
+    auto in = [&](int v) { return std::binary_search(star.nodes.begin(), star.nodes.end(), v); };
+    auto exit_index = [&](int v) {
+      const auto it = std::find(star.exits.begin(), star.exits.end(), v);
+      return it == star.exits.end() ? -1 : static_cast<int>(it - star.exits.begin());
+    };
+    int p = -1, q = -1;
+    for (std::size_t k = 0; k + 1 < path.size(); ++k) {
+      if (!in(path[k]) && in(path[k + 1])) p = exit_index(path[k]);
+      if (in(path[k]) && !in(path[k + 1])) q = exit_index(path[k + 1]);
+    }
+    if (p < 0 || q < 0) continue;
+    // When p and q face each other (q = p + m/2, up to ties) one reflection fixes both.
+    const int m = static_cast<int>(star.exits.size());
+    bool facing = false;
+    for (int x = 0; x < m; ++x)
+      if (x != p && star.tie[static_cast<std::size_t>(x)] == star.tie[static_cast<std::size_t>(q)] && (2 * p) % m == (2 * x) % m) facing = true;
+    if (facing || out.star_variants >= 8) {
+      stars.push_back({&star, p, q, p});
+    } else {
+      stars.push_back({&star, p, q, (star_variant & out.star_variants) ? q : p});
+      out.star_variants *= 2;
+    }
+  }
+  // Exits a and b (not P's) are mirror images about the fixed exit f when a + b ≡ 2f (mod m),
+  // with each exit free to take any position of its tie group; two exits of one group may
+  // always match. End nodes beyond P's own exits hang off P elsewhere: not constrained here.
+  auto mirror_ordered = [&](int i, int j) {
+    for (const StarOnPath& s : stars) {
+      const StarJunction& st = *s.star;
+      const int a = st.end_exit[static_cast<std::size_t>(i)], b = st.end_exit[static_cast<std::size_t>(j)];
+      if (a < 0 || b < 0 || a == s.p || a == s.q || b == s.p || b == s.q) continue;
+      const auto& tie = st.tie;
+      if (tie[static_cast<std::size_t>(a)] == tie[static_cast<std::size_t>(b)]) continue;
+      const int m = static_cast<int>(st.exits.size());
+      bool ok = false;
+      for (int x = 0; x < m && !ok; ++x) {
+        if (tie[static_cast<std::size_t>(x)] != tie[static_cast<std::size_t>(a)]) continue;
+        for (int y = 0; y < m && !ok; ++y) {
+          if (tie[static_cast<std::size_t>(y)] != tie[static_cast<std::size_t>(b)]) continue;
+          for (int z = 0; z < m && !ok; ++z)
+            if (tie[static_cast<std::size_t>(z)] == tie[static_cast<std::size_t>(s.fixed)] && (x + y) % m == (2 * z) % m) ok = true;
+        }
+      }
+      if (!ok) return false;
+    }
+    return true;
+  };
 
   for (int i = 0; i < n; ++i) {
     const int ei = ctx.end_nodes[static_cast<std::size_t>(i)];
@@ -207,6 +373,7 @@ NodeAffinity node_affinity(const EndNodeContext& ctx, const std::vector<int>& pa
         if (!(stem <= options.max_stem)) continue;
       }
       if (!side.empty() && side[static_cast<std::size_t>(i)] != 0 && side[static_cast<std::size_t>(i)] == side[static_cast<std::size_t>(j)]) continue;  // A.1.b
+      if (!stars.empty() && !mirror_ordered(i, j)) continue;
       const double d_b = out.split.along_path_distance(ei, ej) * ctx.scale;
       const double d_l = relative_difference(out.split.distance_to_path[static_cast<std::size_t>(ei)],
                                              out.split.distance_to_path[static_cast<std::size_t>(ej)]);

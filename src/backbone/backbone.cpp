@@ -52,9 +52,26 @@ std::vector<Vec3> root_directions(const EndNodeContext& ctx, const std::vector<i
 // plane at their roots (BackboneOptions::tie_break_sigma_o): the plane's normal is the
 // principal direction of the first matching's left-right root differences; K_p is scaled by
 // each pair's consistency with it and the matching solved again.
+SelfMatching evaluate_variant(const EndNodeContext& ctx, const std::vector<int>& path, const GraphMatcher& matcher,
+                              const BackboneOptions& options, double sigma_o, int variant);
+
 SelfMatching evaluate(const EndNodeContext& ctx, const std::vector<int>& path, const GraphMatcher& matcher,
                       const BackboneOptions& options, double sigma_o) {
-  NodeAffinity affinity = node_affinity(ctx, path, options.affinity);
+  // One matching per mirror-order variant at the stars P runs through; the best score wins
+  // (ties: the first variant).
+  SelfMatching best;
+  for (int variant = 0;; ++variant) {
+    SelfMatching sm = evaluate_variant(ctx, path, matcher, options, sigma_o, variant);
+    const int variants = sm.star_variants;
+    if (variant == 0 || sm.score > best.score) best = std::move(sm);
+    if (variant + 1 >= variants) break;
+  }
+  return best;
+}
+
+SelfMatching evaluate_variant(const EndNodeContext& ctx, const std::vector<int>& path, const GraphMatcher& matcher,
+                              const BackboneOptions& options, double sigma_o, int variant) {
+  NodeAffinity affinity = node_affinity(ctx, path, options.affinity, variant);
   MatchingProblem problem = matching_problem(ctx, affinity.K, options.affinity);
   MatchingResult m = matcher.solve(problem);
   if (sigma_o > 0) {
@@ -83,6 +100,7 @@ SelfMatching evaluate(const EndNodeContext& ctx, const std::vector<int>& path, c
   }
   SelfMatching sm = score_matching(ctx, path, affinity, problem, m.assignment, options.score);
   sm.solver = m.solver;
+  sm.star_variants = affinity.star_variants;
   return sm;
 }
 
@@ -108,6 +126,7 @@ BackboneResult detect_backbone(const SkeletonGraph& input, const BackboneOptions
     result.contracted_branches = static_cast<double>(contract_short_inner_branches(g, co).contracted_branches.size());
   }
   const EndNodeContext ctx = make_end_node_context(g, options.affinity);
+  result.star_junctions = static_cast<int>(ctx.stars.size());
   const KeyGraph& kg = ctx.key;
   if (kg.num_loops > 0)
     result.warnings.push_back("the skeleton has " + std::to_string(kg.num_loops) +

@@ -64,12 +64,15 @@ void write_backbone_report(const std::string& path, const BackboneResult& r,
     top.push_back({{"nodes", c.path}, {"ends", json::array({point(g, c.path.front()), point(g, c.path.back())})},
                    {"score", c.score}, {"J", c.J}, {"penalty", c.penalty}, {"pairs", c.pairs}});
   doc["top"] = top;
-  doc["skeleton"] = {{"nodes", g.num_nodes()}, {"contracted_inner_branches", r.contracted_branches}};
+  doc["skeleton"] = {{"nodes", g.num_nodes()}, {"contracted_inner_branches", r.contracted_branches},
+                     {"star_junctions", r.star_junctions}};
   const auto& a = options.affinity;
   doc["options"] = {{"sigma_b", a.sigma_b}, {"sigma_l", a.sigma_l}, {"sigma_s", a.sigma_s},
                     {"sigma_d", a.sigma_d}, {"self_affinity", a.self_affinity}, {"knn", a.knn},
                     {"max_stem", a.max_stem}, {"sigma_r", a.sigma_r}, {"profile_bins", a.profile_bins},
                     {"max_sdf_relative_difference", a.max_sdf_relative_difference},
+                    {"star_min_branches", a.star_min_branches}, {"star_flatness", a.star_flatness},
+                    {"star_exit_radii", a.star_exit_radii}, {"star_tie_degrees", a.star_tie_degrees},
                     {"sigma_p", options.score.sigma_p}, {"segment_length", options.score.segment_length},
                     {"population", options.genetic.population}, {"generations", options.genetic.generations},
                     {"contract_inner_branches", options.contract_inner_branches},

@@ -395,6 +395,46 @@ TEST_CASE("animals in a symmetric rest pose: every pair mirrors across the model
   }
 }
 
+TEST_CASE("libigl octopus: the arms pair as one reflection of their order around the body", "[backbone][real][slow]") {
+  // Labels written down from the model: its eight arm tips (mesh vertices), in their order
+  // around the body seen from above (the arms sweep out like a pinwheel; two curl up). No
+  // plane fits the posed model, and with the arms joining the body at one place any of the
+  // ring's reflections is an intrinsic symmetry: the backbone must run through two arms that
+  // face each other (four apart in the ring) and every pair must be mirror images about them
+  // in the ring. The skeleton says nothing about the order (all arms meet at one joint); the
+  // mirror order at planar stars supplies it (AffinityOptions::star_min_branches).
+  const std::string file = "meshes/libigl/octopus-low.mesh";
+  const SurfaceMesh mesh = read_mesh(shared_data(file));
+  const std::vector<Vec3> ring = {Vec3(0.529, -0.083, 0.085),  Vec3(0.186, -0.050, 0.163),
+                                  Vec3(0.104, -0.296, 0.253),  Vec3(-0.245, -0.169, 0.355),
+                                  Vec3(-0.461, 0.072, 0.054),  Vec3(-0.224, 0.141, -0.050),
+                                  Vec3(-0.127, 0.408, -0.097), Vec3(0.125, 0.415, -0.106)};
+  const double diagonal = bounding_box_diagonal(mesh.V);
+  const BackboneResult r = detect_backbone(extract_skeleton(mesh).skeleton, BackboneOptions::recommended());
+  // An end node's arm: the tip nearest to the surface it stands for (its samples).
+  auto arm = [&](int node) {
+    int best = -1;
+    double d = 0.05 * diagonal;
+    for (const int v : r.skeleton.samples[static_cast<std::size_t>(node)])
+      for (std::size_t k = 0; k < ring.size(); ++k)
+        if ((mesh.V.row(v).transpose() - ring[k]).norm() < d) d = (mesh.V.row(v).transpose() - ring[k]).norm(), best = static_cast<int>(k);
+    return best;
+  };
+  const int p = arm(r.path.front()), q = arm(r.path.back());
+  INFO("backbone from arm " << p << " to arm " << q);
+  REQUIRE(p >= 0);
+  REQUIRE(q >= 0);
+  CHECK((p + 4) % 8 == q);
+  CHECK(r.pairs.size() == 3);
+  for (const auto& pair : r.pairs) {
+    const int a = arm(pair.a_node), b = arm(pair.b_node);
+    INFO("pair of arms " << a << " and " << b << " (K_p " << pair.affinity << ")");
+    REQUIRE(a >= 0);
+    REQUIRE(b >= 0);
+    CHECK((a + b) % 8 == (2 * p) % 8);
+  }
+}
+
 TEST_CASE("survey: pairs against the fitted mirror plane on every animal and human mesh (report)", "[.backbone-survey]") {
   // Prints, per model, the fitted plane's error and each pair's distance from the plane's
   // mirror (% of the diagonal). The plane is a valid label only where the rest pose is

@@ -186,3 +186,87 @@ TEST_CASE("detection does not depend on the number of threads", "[backbone][gene
     }
   }
 }
+
+namespace {
+
+// Eight arms leaving one joint in a plane at uneven angles (an octopus seen from above), of
+// lengths that repeat every third arm, so that equal lengths never face each other.
+struct StarFigure {
+  SkeletonGraph g;
+  std::vector<int> tips;  // in cyclic order around the joint
+};
+
+StarFigure eight_arm_star(double tilt = 0.0) {
+  StarFigure s;
+  s.g = make_graph({Vec3(0.5, 0.5, 0.5)}, {});
+  const double jitter[8] = {0, 9, -7, 4, -10, 6, -3, 8};  // degrees off an even 45° spacing
+  const int steps[8] = {12, 14, 16, 12, 14, 16, 12, 14};
+  for (int k = 0; k < 8; ++k) {
+    const double a = (45.0 * k + jitter[k]) * M_PI / 180.0;
+    // tilt > 0 spreads the arms out of the plane alternately (a sea urchin, not a disc).
+    const Vec3 dir(std::cos(a), std::sin(a), k % 2 ? tilt : -tilt);
+    s.tips.push_back(add_chain(s.g, 0, dir, 0.02, steps[k]));
+  }
+  s.g.normalization.scale = 1.0;
+  return s;
+}
+
+// Position in the cyclic order of each tip the result names; P's ends p, q; checks that P's
+// ends face each other and every pair mirrors about them: pos(a) + pos(b) ≡ 2 pos(p) (mod 8).
+bool is_one_reflection(const StarFigure& s, const BackboneResult& r) {
+  auto pos = [&](int node) {
+    return static_cast<int>(std::find(s.tips.begin(), s.tips.end(), node) - s.tips.begin());
+  };
+  const int p = pos(r.path.front()), q = pos(r.path.back());
+  if (p >= 8 || q >= 8 || (p + 4) % 8 != q) return false;
+  for (const auto& pair : r.pairs)
+    if ((pos(pair.a_node) + pos(pair.b_node)) % 8 != (2 * p) % 8) return false;
+  return true;
+}
+
+}  // namespace
+
+TEST_CASE("mirror order at a planar star: eight arms from one joint pair as one reflection", "[backbone][affinity]") {
+  const StarFigure s = eight_arm_star();
+  const EndNodeContext ctx = make_end_node_context(s.g, BackboneOptions::recommended().affinity);
+  REQUIRE(ctx.stars.size() == 1);
+  CHECK(ctx.stars[0].exits.size() == 8);
+  // The skeleton alone cannot tell which arms face each other: every pairing has the same
+  // geodesics, and the lengths favour arms that do not face each other.
+  const BackboneResult paper = detect_backbone(s.g, BackboneOptions::paper());
+  CHECK_FALSE(is_one_reflection(s, paper));
+  const BackboneResult r = detect_backbone(s.g, BackboneOptions::recommended());
+  CHECK(is_one_reflection(s, r));
+  CHECK(r.pairs.size() == 3);
+  // Out of the plane (arms spread alternately up and down by 40°) there is no cyclic order
+  // to trust, and no star.
+  const StarFigure urchin = eight_arm_star(0.85);
+  CHECK(make_end_node_context(urchin.g, BackboneOptions::recommended().affinity).stars.empty());
+}
+
+TEST_CASE("mirror order at a star: arms seen edge-on may match each other", "[backbone][affinity]") {
+  // A body joint with head, tail and two pairs of legs whose left and right members point the
+  // same way in the plane of the star (the mirror is that plane): ties in the cyclic order.
+  SkeletonGraph g = make_graph({Vec3(0.5, 0.5, 0.5)}, {});
+  const int head = add_chain(g, 0, Vec3(1, 0, 0), 0.02, 15);
+  const int tail = add_chain(g, 0, Vec3(-1, 0, 0), 0.02, 12);
+  const int front_l = add_chain(g, 0, Vec3(0.5, -1, 0.1), 0.02, 14);
+  const int front_r = add_chain(g, 0, Vec3(0.5, -1, -0.1), 0.02, 14);
+  const int hind_l = add_chain(g, 0, Vec3(-0.5, -1, 0.1), 0.02, 14);
+  const int hind_r = add_chain(g, 0, Vec3(-0.5, -1, -0.1), 0.02, 14);
+  g.normalization.scale = 1.0;
+  const AffinityOptions opt = BackboneOptions::recommended().affinity;
+  const EndNodeContext ctx = make_end_node_context(g, opt);
+  REQUIRE(ctx.stars.size() == 1);
+  const auto path = shortest_path(g, head, tail);
+  const NodeAffinity a = node_affinity(ctx, path, opt);
+  auto K = [&](int u, int v) { return a.K(ctx.index_of_node[static_cast<std::size_t>(u)], ctx.index_of_node[static_cast<std::size_t>(v)]); };
+  CHECK(K(front_l, front_r) > 0.5);
+  CHECK(K(hind_l, hind_r) > 0.5);
+  // Read as a strict order, all four legs lie on one side of P: no pair is allowed.
+  AffinityOptions strict = opt;
+  strict.star_tie_degrees = 0.0;
+  const EndNodeContext strict_ctx = make_end_node_context(g, strict);
+  const NodeAffinity b = node_affinity(strict_ctx, path, strict);
+  CHECK(b.K(ctx.index_of_node[static_cast<std::size_t>(front_l)], ctx.index_of_node[static_cast<std::size_t>(front_r)]) == 0.0);
+}

@@ -30,6 +30,7 @@ assert d["backbone"]["nodes"] and len(d["backbone"]["points"]) == len(d["backbon
 # homer's detection is confident: nothing re-ranked, and the options name the tie-break's tolerance
 assert d["confident"] is True and d["tie_broken"] is False, "homer: confident, not tie-broken"
 assert d["options"]["tie_break_sigma_o"] == 0.3 and d["options"]["weak_margin"] == 0.05
+assert d["options"]["star_min_branches"] == 5 and d["skeleton"]["star_junctions"] == 0, "homer has no star"
 PY
 # --paper turns the tie-break off
 expect 0 "backbone, paper" -- "$tool" "$mesh" --skeleton "$work/s.json" -o "$work/p.json" --paper -q
@@ -37,6 +38,19 @@ python3 - "$work/p.json" <<'PY' || fails=$((fails+1))
 import json, sys
 d = json.load(open(sys.argv[1]))
 assert d["options"]["tie_break_sigma_o"] == 0.0, "--paper keeps the tie-break"
+assert d["options"]["star_min_branches"] == 0, "--paper keeps the mirror order at stars"
+PY
+# the octopus's arms meet at one planar star, also when its skeleton is read from a file
+octopus="$data/meshes/libigl/octopus-low.mesh"
+expect 0 "octopus skeleton" -- "$skeleton_tool" "$octopus" -o "$work/o.obj" --json "$work/o.json" -q
+expect 0 "octopus backbone" -- "$tool" "$octopus" --skeleton "$work/o.json" -o "$work/o_r.json" -q
+expect 0 "octopus backbone, paper" -- "$tool" "$octopus" --skeleton "$work/o.json" -o "$work/o_p.json" --paper -q
+python3 - "$work/o_r.json" "$work/o_p.json" <<'PY' || fails=$((fails+1))
+import json, sys
+r, p = json.load(open(sys.argv[1])), json.load(open(sys.argv[2]))
+assert r["skeleton"]["star_junctions"] == 1, "octopus: one star expected, got %d" % r["skeleton"]["star_junctions"]
+assert p["skeleton"]["star_junctions"] == 0, "--paper: no stars"
+assert len(r["pairs"]) == 3 and r["confident"], "octopus: 3 pairs, confident"
 PY
 grep -q "^g backbone" "$work/r1.obj" && grep -q "^g pairs" "$work/r1.obj" || { echo "FAIL obj groups"; fails=$((fails+1)); }
 # bad input

@@ -36,7 +36,7 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"auto", "fgm", "spectral-ipfp", "ipfp", "exact"}));
   app.add_flag("--paper", paper,
                "the paper's reading: σ_b 0.04, no stem relaxation, no taper term, no relative SDF cut-off, no "
-               "tie-break of weak detections (unless given)");
+               "mirror order at star junctions, no tie-break of weak detections (unless given)");
   app.add_flag("-q,--quiet", quiet, "print errors only");
   auto* af = app.add_option_group("Affinity", "node and edge affinities (SIS §4.1), unit-cube units");
   CLI::Option* sigma_b_flag = af->add_option("--sigma-b", opt.affinity.sigma_b, "σ_b joining-position tolerance (paper 0.04)")->capture_default_str();
@@ -48,6 +48,11 @@ int main(int argc, char** argv) {
                  "end nodes whose SDF differ by this relative amount or more cannot match (not in the paper; 0 = off)")
       ->capture_default_str();
   af->add_option("--sigma-d", opt.affinity.sigma_d, "σ_d path-length tolerance")->capture_default_str();
+  CLI::Option* star_flag = af->add_option("--star-branches", opt.affinity.star_min_branches,
+                 "at planar junctions with at least this many branches, pairs must mirror the branches' order "
+                 "around the joint (not in the paper; 0 = off)")->capture_default_str();
+  af->add_option("--star-tie-degrees", opt.affinity.star_tie_degrees,
+                 "branches of a star closer than this in angle have no reliable order")->capture_default_str();
   CLI::Option* tie_flag = af->add_option("--tie-break-sigma-o", opt.tie_break_sigma_o,
                  "weak detections: re-rank the candidates within the weak margin by their roots' mirror "
                  "consistency with this tolerance (not in the paper; 0 = off)")->capture_default_str();
@@ -77,6 +82,7 @@ int main(int argc, char** argv) {
       if (sigma_r_flag->count() == 0) opt.affinity.sigma_r = p.affinity.sigma_r;
       if (sdf_rel_flag->count() == 0) opt.affinity.max_sdf_relative_difference = p.affinity.max_sdf_relative_difference;
       if (tie_flag->count() == 0) opt.tie_break_sigma_o = p.tie_break_sigma_o;
+      if (star_flag->count() == 0) opt.affinity.star_min_branches = p.affinity.star_min_branches;
     }
     opt.search = search == "genetic" ? SearchMode::Genetic
                  : search == "exhaustive" ? SearchMode::Exhaustive : SearchMode::Auto;

@@ -45,6 +45,33 @@ struct AffinityOptions {
   /// absolute, and γ (the mean difference over all end-node pairs) is inflated by a thick head
   /// or tail, so that it lets an ear match a muzzle 1.6–2.4 times thicker (docs/backbone.md).
   double max_sdf_relative_difference = 0.0;
+  /// Deviation (0 = off, the paper): mirror order at star junctions. Where a cluster of
+  /// junctions (joined by branches shorter than their radius) has at least this many branches
+  /// leaving it, and their directions lie in a plane, the skeleton itself says nothing about
+  /// which of them face each other: every pairing has the same geodesics (the libigl
+  /// octopus's eight arms). When P runs through such a star, two of its end nodes may match
+  /// only if their branches are mirror images in the branches' cyclic order about P's two
+  /// branches (positions a + b ≡ 2p mod m, for P's branch p or the other one). The order, not
+  /// the angles, is used: exit angles are irregular where the branches leave a thick body.
+  int star_min_branches = 0;
+  /// A star is planar when the smallest principal share of its unit branch directions is
+  /// below this (an even spread in 3D has 1/3; the octopus has 0.06).
+  double star_flatness = 0.15;
+  /// A branch's direction is read where it first leaves this many cluster radii from the
+  /// cluster's centre (or at its far end).
+  double star_exit_radii = 1.5;
+  /// Exits closer than this in angle (degrees) have no reliable order; they may take each
+  /// other's place, and may match each other (left and right legs seen edge-on, when the
+  /// mirror is the star's own plane).
+  double star_tie_degrees = 15.0;
+};
+
+/// A planar star junction (AffinityOptions::star_min_branches).
+struct StarJunction {
+  std::vector<int> nodes;     ///< skeleton nodes of the cluster: its junctions and the short branches between them
+  std::vector<int> exits;     ///< per leaving branch, its first node outside the cluster, in cyclic order
+  std::vector<int> tie;       ///< per exit, its tie group: consecutive exits closer than star_tie_degrees share one
+  std::vector<int> end_exit;  ///< #n per end node, the index into `exits` of the branch it lies beyond
 };
 
 /// What does not depend on the candidate path: end nodes, their geodesic distances, SDF, the
@@ -66,6 +93,7 @@ struct EndNodeContext {
   std::vector<int> adjacency_begin;         ///< #N+1: CSR of the skeleton's sorted adjacency lists
   std::vector<int> adjacency;               ///< 2·#edges neighbour ids
   std::vector<std::vector<double>> branch_edge_length;  ///< per key-graph branch, its edges' lengths, unit-cube units
+  std::vector<StarJunction> stars;          ///< planar star junctions (empty unless star_min_branches > 0)
   [[nodiscard]] int n() const { return static_cast<int>(end_nodes.size()); }
   /// Slot of the edge {u, v} in `adjacency` (from u's side), or -1.
   [[nodiscard]] int edge_slot(int u, int v) const {
@@ -83,14 +111,21 @@ struct NodeAffinity {
   Eigen::MatrixXd K;           ///< #n by #n node affinity K_p(i, i'), symmetric
   std::vector<char> on_path;   ///< #n end node lies on P (it then matches only itself, with 1)
   HangingSubtrees split;       ///< the skeleton split at P (joining positions, l_iP, sub-trees)
+  /// Number of mirror-order variants about P (star_min_branches): a reflection at a star fixes
+  /// one of P's two exits there, both only when they face each other, so a star where they do
+  /// not has two readings. 2^(such stars P runs through), at most 8; 1 without.
+  int star_variants = 1;
 };
 
 /// K_p(i, i') for all end-node pairs about `path` (skeleton node ids, consecutive ones adjacent):
 /// similarity c(i,i') of joining positions (d_b), branch lengths (d_l) and SDF (d_s) with the 2σ
 /// cut-offs; 0 for two end nodes of one hanging sub-tree (A.1.a) and, for 2D skeletons, on the
-/// same side of P (A.1.b); 1 for end nodes on P with themselves, `self_affinity` for the others.
+/// same side of P (A.1.b) or out of mirror order at a star junction P runs through; 1 for end
+/// nodes on P with themselves, `self_affinity` for the others. `star_variant` (below
+/// star_variants) picks, per such star, the exit of P the reflection fixes (bit k: the k-th
+/// star's second exit).
 NodeAffinity node_affinity(const EndNodeContext& ctx, const std::vector<int>& path,
-                           const AffinityOptions& options = {});
+                           const AffinityOptions& options = {}, int star_variant = 0);
 
 /// The quadratic assignment for `K` (from node_affinity): K_p on W's diagonal, and between kNN
 /// edges (i,j) → (i',j') the edge affinity K_e = c_d / N_E when both node affinities are non-zero

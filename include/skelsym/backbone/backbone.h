@@ -57,7 +57,8 @@ struct BackboneOptions {
   /// The measured improvements over the paper (docs/backbone.md gives each one's effect):
   /// σ_b = 0.06, limbs of one sub-tree matchable through a stem up to 0.12, the branch
   /// taper-profile term with σ_r = 0.1, and no match between end nodes whose SDF differ by a
-  /// relative 0.2 or more, and weak detections re-ranked by the roots' mirror consistency
+  /// relative 0.2 or more, mirror order at planar stars of 5 or more branches, and weak
+  /// detections re-ranked by the roots' mirror consistency
   /// (σ_o = 0.3; inner-branch contraction measured to hurt, so off). What the tools use by
   /// default.
   static BackboneOptions recommended() {
@@ -66,6 +67,7 @@ struct BackboneOptions {
     o.affinity.max_stem = 0.12;
     o.affinity.sigma_r = 0.1;
     o.affinity.max_sdf_relative_difference = 0.2;
+    o.affinity.star_min_branches = 5;
     o.tie_break_sigma_o = 0.3;
     return o;
   }
@@ -105,6 +107,7 @@ struct BackboneResult {
   bool tie_broken = false;
   std::vector<std::string> warnings;
   double contracted_branches = 0;    ///< inner branches contracted before matching
+  int star_junctions = 0;            ///< planar star junctions found (AffinityOptions::star_min_branches)
   struct Seconds {
     double prepare = 0, search = 0, total = 0;
   } seconds;

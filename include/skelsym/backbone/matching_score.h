@@ -30,6 +30,7 @@ struct SelfMatching {
   double penalty = 0.0;                   ///< c_p
   double score = 0.0;                     ///< J − c_p
   std::string solver;                     ///< the graph-matching solver that produced it
+  int star_variants = 1;                  ///< NodeAffinity::star_variants of the candidate
 };
 
 /// Turns a solver's permutation into a reflection: mutual pairs i ↔ j are kept; in longer
