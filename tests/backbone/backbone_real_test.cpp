@@ -232,6 +232,21 @@ std::array<Vec3, 2> two_lowest(const SurfaceMesh& m, int axis, int up, bool low_
 
 }  // namespace
 
+TEST_CASE("CGAL elk: its four ball feet paired across the body", "[backbone][real][slow]") {
+  // A toy: a flat body with antlers, standing on four balls. Labels written down from the
+  // model: the balls' centres (least-squares sphere fits to the model, radius 25-26). A-B and
+  // C-D are the mirror pairs: A − B and C − D are parallel within 3° and their midpoints lie
+  // on one plane normal to them (A − D and B − C are 81° apart). No axis-aligned plane fits
+  // the model, so the plane test does not apply. Nothing else may be paired.
+  const std::string file = "meshes/cgal/elk.off";
+  const SurfaceMesh mesh = read_mesh(shared_data(file));
+  const std::vector<Label> labels = {{"ball A", Vec3(25.6, -45.6, 28.4)},
+                                     {"ball B", Vec3(-24.3, -49.5, -11.0)},
+                                     {"ball C", Vec3(73.0, -54.1, -27.6)},
+                                     {"ball D", Vec3(23.7, -56.3, -69.5)}};
+  check_pairs(file, labels, bounding_box_diagonal(mesh.V), {{"ball A", "ball B"}, {"ball C", "ball D"}});
+}
+
 TEST_CASE("posed quadrupeds: the feet paired within the front and within the hind half", "[backbone][real][slow]") {
   // Labels from each model's own geometry (its up and body axes read off the model): the two
   // lowest parts of each half along the body are that half's feet. The models are posed (a
@@ -322,6 +337,19 @@ TEST_CASE("KIDS: hands and feet paired against the dense ground truth, nothing o
   const SurfaceMesh mesh = read_mesh(shared_data("meshes/kids/0001.isometry.1.off"));
   const std::vector<int> sym = skelsym::test::read_tosca_full_sym(shared_data("meshes/kids/sym.txt"), mesh.num_vertices());
   check_against_truth(mesh, skelsym::test::pairs_from_map(sym, 5), 2, 2);
+}
+
+TEST_CASE("TOSCA at full resolution: every pair a ground-truth mirror pair, limbs all paired", "[backbone][real][tosca][slow]") {
+  // The original high-resolution meshes (28-53k vertices) with their dense maps (SOURCES.md;
+  // every 10th vertex used): the skeleton is extracted from the full mesh, not from tosca_5k.
+  struct Case { std::string mesh, sym; int min_pairs; };
+  for (const Case& c : std::vector<Case>{{"cat0", "cat", 2}, {"cat1", "cat", 2}, {"michael1", "michael", 2}}) {
+    INFO(c.mesh);
+    const SurfaceMesh mesh = read_mesh(shared_data("meshes/tosca_full/" + c.mesh + ".off"));
+    const std::vector<int> sym =
+        skelsym::test::read_tosca_full_sym(shared_data("meshes/tosca_full/" + c.sym + ".sym"), mesh.num_vertices());
+    check_against_truth(mesh, skelsym::test::pairs_from_map(sym, 10), c.min_pairs, 4);
+  }
 }
 
 namespace {
