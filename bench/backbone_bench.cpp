@@ -94,8 +94,8 @@ int main(int argc, char** argv) {
     int pairs, forks;
     bool extra;
   };
-  std::printf("| end nodes | key nodes | C(K,2) | auto: search | auto: seconds | auto, 1 thread: seconds | genetic: evaluations | genetic: seconds | exhaustive: seconds | GA = exhaustive optimum (of 10 seeds) | weak, tie-broken |\n");
-  std::printf("|---|---|---|---|---|---|---|---|---|---|---|\n");
+  std::printf("| end nodes | key nodes | C(K,2) | auto: search | auto: seconds | auto, 1 thread: seconds | genetic: evaluations | genetic: seconds | exhaustive: seconds | GA = exhaustive optimum (of 10 seeds) | weak, tie-broken | star junctions |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   for (const Size sz : {Size{1, 0, true}, Size{3, 0, false}, Size{4, 1, false}, Size{5, 2, false}}) {
     const SkeletonGraph g = stick_figure(sz.pairs, sz.forks, sz.extra, 7);
     const KeyGraph kg = key_graph(g);
@@ -132,9 +132,9 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "error: 1 thread and %d threads disagree\n", std::max(1, static_cast<int>(std::thread::hardware_concurrency())));
       return 1;
     }
-    std::printf("| %zu | %d | %d | %s | %.4f | %.4f | %d | %.4f | %.4f | %d / 10 | %s |\n", kg.end_nodes.size(), K,
+    std::printf("| %zu | %d | %d | %s | %.4f | %.4f | %d | %.4f | %.4f | %d / 10 | %s | %d |\n", kg.end_nodes.size(), K,
                 K * (K - 1) / 2, ra.search.c_str(), median(ta), median(t1), rg.candidates_evaluated, median(tg), median(te), optimal,
-                tie_broken > 0 ? "yes" : "no");
+                tie_broken > 0 ? "yes" : "no", ra.star_junctions);
     std::fflush(stdout);
   }
   return 0;
