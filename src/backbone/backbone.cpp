@@ -48,27 +48,11 @@ std::vector<Vec3> root_directions(const EndNodeContext& ctx, const std::vector<i
   return u;
 }
 
-// A candidate's matching (SIS §4.1). With sigma_o > 0 its pairs are then held to one mirror
-// plane at their roots (BackboneOptions::tie_break_sigma_o): the plane's normal is the
-// principal direction of the first matching's left-right root differences; K_p is scaled by
-// each pair's consistency with it and the matching solved again.
-SelfMatching evaluate_variant(const EndNodeContext& ctx, const std::vector<int>& path, const GraphMatcher& matcher,
-                              const BackboneOptions& options, double sigma_o, int variant);
-
-SelfMatching evaluate(const EndNodeContext& ctx, const std::vector<int>& path, const GraphMatcher& matcher,
-                      const BackboneOptions& options, double sigma_o) {
-  // One matching per mirror-order variant at the stars P runs through; the best score wins
-  // (ties: the first variant).
-  SelfMatching best;
-  for (int variant = 0;; ++variant) {
-    SelfMatching sm = evaluate_variant(ctx, path, matcher, options, sigma_o, variant);
-    const int variants = sm.star_variants;
-    if (variant == 0 || sm.score > best.score) best = std::move(sm);
-    if (variant + 1 >= variants) break;
-  }
-  return best;
-}
-
+// A candidate's matching (SIS §4.1) for one mirror-order variant (NodeAffinity::star_variants).
+// With sigma_o > 0 its pairs are then held to one mirror plane at their roots
+// (BackboneOptions::tie_break_sigma_o): the plane's normal is the principal direction of the
+// first matching's left-right root differences; K_p is scaled by each pair's consistency with
+// it and the matching solved again.
 SelfMatching evaluate_variant(const EndNodeContext& ctx, const std::vector<int>& path, const GraphMatcher& matcher,
                               const BackboneOptions& options, double sigma_o, int variant) {
   NodeAffinity affinity = node_affinity(ctx, path, options.affinity, variant);
@@ -102,6 +86,21 @@ SelfMatching evaluate_variant(const EndNodeContext& ctx, const std::vector<int>&
   sm.solver = m.solver;
   sm.star_variants = affinity.star_variants;
   return sm;
+}
+
+// A candidate's matching: the best of its mirror-order variants.
+SelfMatching evaluate(const EndNodeContext& ctx, const std::vector<int>& path, const GraphMatcher& matcher,
+                      const BackboneOptions& options, double sigma_o) {
+  // One matching per mirror-order variant at the stars P runs through; the best score wins
+  // (ties: the first variant).
+  SelfMatching best;
+  for (int variant = 0;; ++variant) {
+    SelfMatching sm = evaluate_variant(ctx, path, matcher, options, sigma_o, variant);
+    const int variants = sm.star_variants;
+    if (variant == 0 || sm.score > best.score) best = std::move(sm);
+    if (variant + 1 >= variants) break;
+  }
+  return best;
 }
 
 }  // namespace
