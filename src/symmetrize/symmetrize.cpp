@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <future>
 #include <limits>
 #include <memory>
 #include <queue>
@@ -415,6 +416,19 @@ SymmetrizeResult symmetrize(const SurfaceMesh& mesh, const SkeletonGraph& skelet
   report_progress(opt.progress, "skinning", 0);
   clock.restart();
   const BoneWeights w = bone_weights(V0, F, skeleton, r.bones, opt.skinning);
+  // The report's per-pair SDF of the input's tip regions depends on nothing computed below: with
+  // more than one thread it runs on one of its own while the shape is skinned, reflected and
+  // deformed (the deformation's factorization leaves the other cores idle). Each face's value
+  // is computed alone, so the values do not depend on this.
+  std::vector<std::vector<int>> branches_before;
+  for (std::size_t k = 0; k < c.pairs.size(); ++k)
+    for (int side = 0; side < 2; ++side)
+      branches_before.push_back(
+          shortest_path(skeleton, c.joins[k][side], side == 0 ? c.pairs[k].a_node : c.pairs[k].b_node));
+  const auto tips = tip_region_faces(mesh, skeleton, w.vertex_node, branches_before, 60);
+  std::future<std::vector<double>> sdf_before;
+  if (detail::resolve_threads(opt.threads) > 1)
+    sdf_before = std::async(std::launch::async, [&mesh, &tips] { return region_sdf(mesh, tips, 1); });
   r.bone_thickness_scale = opt.equalize_thickness
                                ? thickness_scales(V0, skeleton, c, r.bones, w, opt.thickness_bins, opt.thickness_tolerance)
                                : std::vector<double>(r.bones.bones.size(), 1.0);
@@ -602,13 +616,8 @@ SymmetrizeResult symmetrize(const SurfaceMesh& mesh, const SkeletonGraph& skelet
 
   // 5. Per-pair figures before and after.
   clock.restart();
-  std::vector<std::vector<int>> branches_before, branches_after;
-  for (std::size_t k = 0; k < c.pairs.size(); ++k)
-    for (int side = 0; side < 2; ++side)
-      branches_before.push_back(
-          shortest_path(skeleton, c.joins[k][side], side == 0 ? c.pairs[k].a_node : c.pairs[k].b_node));
-  const auto tips = tip_region_faces(mesh, skeleton, w.vertex_node, branches_before, 60);
-  const std::vector<double> sdf0 = region_sdf(mesh, tips, opt.threads), sdf1 = region_sdf(r.mesh, tips, opt.threads);
+  const std::vector<double> sdf1 = region_sdf(r.mesh, tips, opt.threads);
+  const std::vector<double> sdf0 = sdf_before.valid() ? sdf_before.get() : region_sdf(mesh, tips, opt.threads);
   for (std::size_t k = 0; k < c.pairs.size(); ++k) {
     PairMeasure m;
     m.a_node = c.pairs[k].a_node, m.b_node = c.pairs[k].b_node;
