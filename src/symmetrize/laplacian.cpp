@@ -93,29 +93,87 @@ Eigen::SparseMatrix<double> cotangent_laplacian(const MatX3d& V, const MatX3i& F
   return L;
 }
 
-MatX3d laplacian_deform(const MatX3d& V, const MatX3i& F, const MatX3d& targets, const Eigen::VectorXd& weights,
-                        const LaplacianOptions& opt, LaplacianStats* stats) {
-  const long n = V.rows();
+struct LaplacianDeformer::Impl {
+  LaplacianOptions opt;
+  long n = 0;
+  Eigen::SparseMatrix<double> D;  // Δ
+  Eigen::MatrixXd delta;          // L = Δ·V
+  Eigen::SparseMatrix<double> A;  // ΔᵀΔ with every diagonal entry present; weights added per solve
+  std::vector<double> diagonal;   // ΔᵀΔ's diagonal
+  std::vector<double*> diagonal_slot;
+  double prepare_seconds = 0.0;
+  bool supernodal = false;
+  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>, Eigen::Lower, SymmetricPatternAmd> simplicial;
+  bool simplicial_analyzed = false;
+#ifdef SKELSYM_HAVE_CHOLMOD
+  std::unique_ptr<AmdSupernodal> cholmod_solver;
+#endif
+};
+
+LaplacianDeformer::LaplacianDeformer(const MatX3d& V, const MatX3i& F, const LaplacianOptions& options)
+    : impl_(std::make_unique<Impl>()) {
+  Impl& m = *impl_;
+  Stopwatch clock;
+  m.opt = options;
+  m.n = V.rows();
+  m.D = cotangent_laplacian(V, F);
+  m.delta = m.D * Eigen::MatrixXd(V);  // Laplacian coordinates of V
+  // Δ is symmetric (each weight is inserted at (i, j) and (j, i)), so ΔᵀΔ = ΔΔ and Δᵀx = Δx;
+  // the column-major product skips the transposed copy Eigen makes for Δᵀ (measured 2-3x
+  // faster, same values).
+  m.A = m.D * m.D;
+  // Every diagonal entry exists before the pattern is analysed (a vertex without faces has
+  // none in ΔΔ); deform() then writes ΔΔ_ii + (W_i + regularization) into them, the sum
+  // laplacian_deform always formed.
+  for (long i = 0; i < m.n; ++i) m.A.coeffRef(i, i) += 0.0;
+  m.A.makeCompressed();
+  m.diagonal.resize(static_cast<std::size_t>(m.n));
+  m.diagonal_slot.resize(static_cast<std::size_t>(m.n));
+  for (long i = 0; i < m.n; ++i) {
+    double& slot = m.A.coeffRef(i, i);
+    m.diagonal[static_cast<std::size_t>(i)] = slot;
+    m.diagonal_slot[static_cast<std::size_t>(i)] = &slot;
+  }
+#ifdef SKELSYM_HAVE_CHOLMOD
+  // A plain Cholesky needs every pivot positive; where rounding makes one vanish (large free
+  // regions carry only the 1e-8 regularization), LDLᵀ takes over in deform().
+  if ((m.opt.solver == LaplacianSolver::Supernodal ||
+       (m.opt.solver == LaplacianSolver::Auto && m.n >= m.opt.supernodal_above_vertices)) &&
+      use_cholmod()) {
+    const OneBlasThread one_thread;
+    m.cholmod_solver = std::make_unique<AmdSupernodal>();
+    m.cholmod_solver->analyzePattern(m.A);
+    m.supernodal = m.cholmod_solver->info() == Eigen::Success;
+    if (!m.supernodal) m.cholmod_solver.reset();
+  }
+#endif
+  if (!m.supernodal) {
+    m.simplicial.analyzePattern(m.A);
+    m.simplicial_analyzed = true;
+  }
+  m.prepare_seconds = clock.seconds();
+}
+
+LaplacianDeformer::~LaplacianDeformer() = default;
+LaplacianDeformer::LaplacianDeformer(LaplacianDeformer&&) noexcept = default;
+LaplacianDeformer& LaplacianDeformer::operator=(LaplacianDeformer&&) noexcept = default;
+
+MatX3d LaplacianDeformer::deform(const MatX3d& targets, const Eigen::VectorXd& weights, LaplacianStats* stats) {
+  Impl& m = *impl_;
+  const long n = m.n;
   if (targets.rows() != n || weights.size() != n)
     throw InvalidInput("laplacian_deform: targets and weights must have one row per vertex");
   if ((weights.array() < 0).any() || !weights.allFinite() || !targets.allFinite())
     throw InvalidInput("laplacian_deform: weights must be finite and non-negative, targets finite");
   Stopwatch clock;
-  const Eigen::SparseMatrix<double> D = cotangent_laplacian(V, F);
-  const Eigen::MatrixXd delta = D * Eigen::MatrixXd(V);  // Laplacian coordinates of V
-  // Δ is symmetric (each weight is inserted at (i, j) and (j, i)), so ΔᵀΔ = ΔΔ and Δᵀx = Δx;
-  // the column-major product skips the transposed copy Eigen makes for Δᵀ (measured 2-3x
-  // faster, same values).
-  Eigen::SparseMatrix<double> A = D * D;
-  Eigen::VectorXd w = weights.array() + opt.regularization;
-  for (long i = 0; i < n; ++i) A.coeffRef(i, i) += w[i];
-  A.makeCompressed();
-  const Eigen::MatrixXd rhs = opt.w_L * (D * delta) + w.asDiagonal() * Eigen::MatrixXd(targets);
+  const Eigen::VectorXd w = weights.array() + m.opt.regularization;
+  for (long i = 0; i < n; ++i) *m.diagonal_slot[static_cast<std::size_t>(i)] = m.diagonal[static_cast<std::size_t>(i)] + w[i];
+  const Eigen::MatrixXd rhs = m.opt.w_L * (m.D * m.delta) + w.asDiagonal() * Eigen::MatrixXd(targets);
   double factor_seconds = 0.0;
   const char* solver_name = "eigen-simplicial-ldlt";
-  // Factors A, then solves for x, y, z; an empty result when either step fails.
+  // Factors A numerically, then solves for x, y, z; an empty result when either step fails.
   auto solve_with = [&](auto& solver) {
-    solver.compute(A);
+    solver.factorize(m.A);
     if (solver.info() != Eigen::Success) return Eigen::MatrixXd();
     factor_seconds = clock.seconds();
     clock.restart();
@@ -125,23 +183,30 @@ MatX3d laplacian_deform(const MatX3d& V, const MatX3i& F, const MatX3d& targets,
   };
   Eigen::MatrixXd X;
 #ifdef SKELSYM_HAVE_CHOLMOD
-  // A plain Cholesky needs every pivot positive; where rounding makes one vanish (large free
-  // regions carry only the 1e-8 regularization), LDLᵀ below takes over.
-  if ((opt.solver == LaplacianSolver::Supernodal || (opt.solver == LaplacianSolver::Auto && n >= opt.supernodal_above_vertices)) &&
-      use_cholmod()) {
+  if (m.supernodal) {
     const OneBlasThread one_thread;
-    AmdSupernodal solver;
-    X = solve_with(solver);
+    X = solve_with(*m.cholmod_solver);
     if (X.size() != 0) solver_name = "cholmod-supernodal";
   }
 #endif
   if (X.size() == 0) {
-    Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>, Eigen::Lower, SymmetricPatternAmd> solver;
-    X = solve_with(solver);
+    if (!m.simplicial_analyzed) {
+      m.simplicial.analyzePattern(m.A);
+      m.simplicial_analyzed = true;
+    }
+    X = solve_with(m.simplicial);
     if (X.size() == 0) throw SolverError("laplacian_deform: factorization or solve failed");
   }
-  if (stats) *stats = {factor_seconds, clock.seconds(), A.nonZeros(), solver_name};
+  if (stats) *stats = {m.prepare_seconds, factor_seconds, clock.seconds(), m.A.nonZeros(), solver_name};
   return X;
+}
+
+MatX3d laplacian_deform(const MatX3d& V, const MatX3i& F, const MatX3d& targets, const Eigen::VectorXd& weights,
+                        const LaplacianOptions& opt, LaplacianStats* stats) {
+  if (targets.rows() != V.rows() || weights.size() != V.rows())
+    throw InvalidInput("laplacian_deform: targets and weights must have one row per vertex");
+  LaplacianDeformer deformer(V, F, opt);
+  return deformer.deform(targets, weights, stats);
 }
 
 }  // namespace skelsym

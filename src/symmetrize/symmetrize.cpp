@@ -524,6 +524,12 @@ SymmetrizeResult symmetrize(const SurfaceMesh& mesh, const SkeletonGraph& skelet
   r.limb_lengths_after.assign(c.chains.size(), {0.0, 0.0});
   r.seconds.skinning = clock.seconds();
 
+  // What the deformation needs of M_S alone (Δ, ΔΔ, the symbolic factorization) is prepared
+  // on a thread of its own while the reflection runs (bit for bit the same result).
+  std::future<LaplacianDeformer> deformer_ready;
+  if (!opt.skeleton_only && detail::resolve_threads(opt.threads) > 1)
+    deformer_ready = std::async(std::launch::async, [&VS, &F, &opt] { return LaplacianDeformer(VS, F, opt.laplacian); });
+
   // 3. The reflected shape M_R and the vertex correspondence M_S ↔ M_R (SIS §5.2).
   report_progress(opt.progress, "reflection", 0);
   clock.restart();
@@ -601,7 +607,12 @@ SymmetrizeResult symmetrize(const SurfaceMesh& mesh, const SkeletonGraph& skelet
   report_progress(opt.progress, "deformation", 0);
   clock.restart();
   r.mesh = mesh;
-  r.mesh.V = opt.skeleton_only ? VS : laplacian_deform(VS, F, targets, weight, opt.laplacian, &r.laplacian);
+  if (!opt.skeleton_only) {
+    LaplacianDeformer deformer = deformer_ready.valid() ? deformer_ready.get() : LaplacianDeformer(VS, F, opt.laplacian);
+    r.mesh.V = deformer.deform(targets, weight, &r.laplacian);
+  } else {
+    r.mesh.V = VS;
+  }
   if (!r.mesh.V.allFinite()) throw SolverError("symmetrize: the deformation produced non-finite coordinates");
   r.untangled_faces = untangle(V0, r.mesh.V, F, vadj, opt.untangle_rounds, &VS, true);
   if (mesh.has_normals()) {

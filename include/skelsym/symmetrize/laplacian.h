@@ -4,6 +4,8 @@
 /// after Sorkine et al. 2004): argmin_V ‖ΔV − w_L·L‖² + Σ_i W_i ‖v_i − p_i‖², with Δ the
 /// cotangent (curvature-flow) Laplacian. The system is factored once and solved for x, y, z.
 
+#include <memory>
+
 #include <Eigen/SparseCore>
 
 #include "skelsym/core/types.h"
@@ -41,6 +43,7 @@ struct LaplacianOptions {
 
 /// What the solve took.
 struct LaplacianStats {
+  double prepare_seconds = 0.0;  ///< Δ, ΔᵀΔ and the symbolic factorization (LaplacianDeformer's constructor)
   double factor_seconds = 0.0, solve_seconds = 0.0;
   long nonzeros = 0;  ///< of the normal matrix ΔᵀΔ + diag(W)
   const char* solver = "";  ///< "cholmod-supernodal" or "eigen-simplicial-ldlt"
@@ -53,5 +56,24 @@ struct LaplacianStats {
 /// \throw InvalidInput on size mismatch or negative weights; SolverError if factoring fails.
 MatX3d laplacian_deform(const MatX3d& V, const MatX3i& F, const MatX3d& targets, const Eigen::VectorXd& weights,
                         const LaplacianOptions& options = {}, LaplacianStats* stats = nullptr);
+
+/// `laplacian_deform` in two steps. What depends on the shape alone (Δ, L, ΔᵀΔ, the ordering and
+/// the symbolic factorization, about a third of the work) is prepared by the constructor, so
+/// that a caller can run it while it computes the constraints; `deform` adds the weights,
+/// factors numerically and solves. The result is the same as laplacian_deform's, bit for bit.
+class LaplacianDeformer {
+ public:
+  /// 	hrow InvalidInput on an out-of-range face index.
+  LaplacianDeformer(const MatX3d& V, const MatX3i& F, const LaplacianOptions& options = {});
+  ~LaplacianDeformer();
+  LaplacianDeformer(LaplacianDeformer&&) noexcept;
+  LaplacianDeformer& operator=(LaplacianDeformer&&) noexcept;
+  /// 	hrow InvalidInput on size mismatch or negative weights; SolverError if factoring fails.
+  [[nodiscard]] MatX3d deform(const MatX3d& targets, const Eigen::VectorXd& weights, LaplacianStats* stats = nullptr);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
 
 }  // namespace skelsym
