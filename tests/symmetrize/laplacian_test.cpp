@@ -97,6 +97,29 @@ TEST_CASE("the supernodal solve leaves the caller's BLAS thread count as it was"
   openblas_set_num_threads(before);
 }
 
+TEST_CASE("a prepared deformer gives laplacian_deform's result for every set of constraints", "[symmetrize][laplacian]") {
+  // LaplacianDeformer prepares Δ and the symbolic factorization once; each deform() adds its
+  // own weights. Two constraint sets on one deformer, both solvers: bit for bit the one-call
+  // result, and the second solve is not the first one's leftover.
+  const Problem p = wave("meshes/cgal/homer.off");
+  Eigen::VectorXd other = p.weights;
+  for (int i = 0; i < other.size(); ++i) other[i] = i % 3 == 1 ? 0.0 : 2.0;  // another free set
+  const MatX3d moved = p.targets.array() * 1.01;
+  for (const LaplacianSolver solver : {LaplacianSolver::Simplicial, LaplacianSolver::Supernodal}) {
+    LaplacianOptions o;
+    o.solver = solver;
+    LaplacianDeformer deformer(p.mesh.V, p.mesh.F, o);
+    LaplacianStats s;
+    const MatX3d X1 = deformer.deform(p.targets, p.weights, &s);
+    const MatX3d X2 = deformer.deform(moved, other);
+    CHECK(X1 == laplacian_deform(p.mesh.V, p.mesh.F, p.targets, p.weights, o));
+    CHECK(X2 == laplacian_deform(p.mesh.V, p.mesh.F, moved, other, o));
+    CHECK((X1 - X2).norm() > 1e-6 * X1.norm());
+    CHECK(s.prepare_seconds > 0.0);
+    CHECK_THROWS_AS(deformer.deform(p.targets.topRows(10), p.weights), InvalidInput);
+  }
+}
+
 TEST_CASE("laplacian_deform refuses mismatched or negative input", "[symmetrize][laplacian]") {
   const Problem p = wave("meshes/cgal/homer.off");
   Eigen::VectorXd negative = p.weights;
