@@ -169,7 +169,9 @@ TEST_CASE("plush toys: ears, hands and feet paired", "[backbone][real][slow]") {
   const std::set<std::set<std::string>> expected = {
       {"left ear", "right ear"}, {"left hand", "right hand"}, {"left foot", "right foot"}};
   for (const auto& [file, bands] : std::vector<std::pair<std::string, Bands>>{
-           {"meshes/cgal/bear.off", {0.7, 0.3, 0.65, 0.3}}, {"meshes/hsis_rigged/cheburashka.obj", {0.65, 0.25, 0.55, 0.2}}}) {
+           {"meshes/cgal/bear.off", {0.7, 0.3, 0.65, 0.3}},
+           {"meshes/hsis_rigged/cheburashka.obj", {0.65, 0.25, 0.55, 0.2}},
+           {"meshes/libigl/cheburashka.off", {0.65, 0.25, 0.55, 0.2}}}) {  // libigl's copy of the same model
     const SurfaceMesh mesh = read_mesh(shared_data(file));
     check_pairs(file, plush_labels(mesh, bands), bounding_box_diagonal(mesh.V), expected);
   }
