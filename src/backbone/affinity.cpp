@@ -118,7 +118,6 @@ std::vector<StarJunction> find_stars(const EndNodeContext& ctx, const AffinityOp
     }
   }
   std::vector<StarJunction> stars;
-  std::vector<char> in(static_cast<std::size_t>(N), 0);
   for (int c = 0; c < N; ++c) {
     if (!is_junction(c) || find(c) != c) continue;
     StarJunction star;
@@ -128,8 +127,7 @@ std::vector<StarJunction> find_stars(const EndNodeContext& ctx, const AffinityOp
       if (short_branch[b] && find(kg.branches[b].from) == c)
         star.nodes.insert(star.nodes.end(), kg.branches[b].nodes.begin() + 1, kg.branches[b].nodes.end() - 1);
     std::sort(star.nodes.begin(), star.nodes.end());
-    const std::vector<int> cluster = star.nodes;
-    for (const int v : cluster) in[static_cast<std::size_t>(v)] = 1;
+    auto in = [&star](int v) { return std::binary_search(star.nodes.begin(), star.nodes.end(), v); };
     Vec3 centre = Vec3::Zero();
     double r = 0.0;
     for (const int v : star.nodes)
@@ -143,8 +141,8 @@ std::vector<StarJunction> find_stars(const EndNodeContext& ctx, const AffinityOp
     for (std::size_t b = 0; b < kg.branches.size(); ++b) {
       if (short_branch[b]) continue;
       const Branch& br = kg.branches[b];
-      if (in[static_cast<std::size_t>(br.from)]) walks.push_back(br.nodes);
-      if (in[static_cast<std::size_t>(br.to)]) walks.emplace_back(br.nodes.rbegin(), br.nodes.rend());
+      if (in(br.from)) walks.push_back(br.nodes);
+      if (in(br.to)) walks.emplace_back(br.nodes.rbegin(), br.nodes.rend());
     }
     if (static_cast<int>(walks.size()) >= options.star_min_branches) {
       std::vector<Vec3> dir;
@@ -190,14 +188,13 @@ std::vector<StarJunction> find_stars(const EndNodeContext& ctx, const AffinityOp
         for (int i = 0; i < ctx.n(); ++i) {
           const std::vector<int>& parent = ctx.end_node_parent[static_cast<std::size_t>(i)];
           int v = star.nodes.front();
-          while (v >= 0 && in[static_cast<std::size_t>(v)]) v = parent[static_cast<std::size_t>(v)];
+          while (v >= 0 && in(v)) v = parent[static_cast<std::size_t>(v)];
           const auto it = std::find(star.exits.begin(), star.exits.end(), v);
           star.end_exit.push_back(it == star.exits.end() ? -1 : static_cast<int>(it - star.exits.begin()));
         }
         stars.push_back(std::move(star));
       }
     }
-    for (const int v : cluster) in[static_cast<std::size_t>(v)] = 0;
   }
   return stars;
 }

@@ -426,8 +426,9 @@ SymmetrizeResult symmetrize(const SurfaceMesh& mesh, const SkeletonGraph& skelet
       branches_before.push_back(
           shortest_path(skeleton, c.joins[k][side], side == 0 ? c.pairs[k].a_node : c.pairs[k].b_node));
   const auto tips = tip_region_faces(mesh, skeleton, w.vertex_node, branches_before, 60);
+  const bool side_threads = detail::resolve_threads(opt.threads) > 1;
   std::future<std::vector<double>> sdf_before;
-  if (detail::resolve_threads(opt.threads) > 1)
+  if (side_threads)
     sdf_before = std::async(std::launch::async, [&mesh, &tips] { return region_sdf(mesh, tips, 1); });
   r.bone_thickness_scale = opt.equalize_thickness
                                ? thickness_scales(V0, skeleton, c, r.bones, w, opt.thickness_bins, opt.thickness_tolerance)
@@ -527,7 +528,7 @@ SymmetrizeResult symmetrize(const SurfaceMesh& mesh, const SkeletonGraph& skelet
   // What the deformation needs of M_S alone (Δ, ΔΔ, the symbolic factorization) is prepared
   // on a thread of its own while the reflection runs (bit for bit the same result).
   std::future<LaplacianDeformer> deformer_ready;
-  if (!opt.skeleton_only && detail::resolve_threads(opt.threads) > 1)
+  if (!opt.skeleton_only && side_threads)
     deformer_ready = std::async(std::launch::async, [&VS, &F, &opt] { return LaplacianDeformer(VS, F, opt.laplacian); });
 
   // 3. The reflected shape M_R and the vertex correspondence M_S ↔ M_R (SIS §5.2).
