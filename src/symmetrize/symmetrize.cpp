@@ -201,12 +201,37 @@ double surface_limb_length(const MatX3d& V, const std::vector<std::vector<int>>&
   q.push({0.0, tip});
   std::vector<double> area(nb, 0.0);
   std::vector<Vec3> centroid(nb, Vec3::Zero());
+  // The limb's own ring area: median over the middle of the expected length.
+  const int ref_first = bins_per_limb / 4, ref_last = bins_per_limb / 2;
+  double limit = -1;
+  auto set_limit = [&] {
+    std::vector<double> ref;
+    for (int b = ref_first; b <= ref_last && b < nb; ++b)
+      if (area[b] > 0) ref.push_back(area[b]);
+    if (ref.empty()) return false;
+    std::nth_element(ref.begin(), ref.begin() + static_cast<long>(ref.size() / 2), ref.end());
+    limit = body_factor * ref[ref.size() / 2];
+    return true;
+  };
+  // The limb ends before the first ring past the middle that is empty or larger than `limit`.
+  // Vertices leave the queue by distance, so a ring is complete once a farther one is reached;
+  // the search stops when the ring that ends the limb is complete instead of running on into
+  // the body (at most 2 limb lengths: 20 ms a limb at 70k vertices, 24 searches per shape).
+  int end = ref_last;
+  auto limb_ends_within = [&](int complete) {
+    while (end + 1 < nb && end + 1 <= complete && area[end + 1] > 0 && area[end + 1] <= limit) ++end;
+    return end + 1 <= complete;
+  };
   while (!q.empty()) {
     const auto [d, v] = q.top();
     q.pop();
     if (d > dist[v]) continue;
     const int b = static_cast<int>(d / bin);
     if (b >= nb) break;
+    if (b - 1 >= ref_last) {  // rings 0 … b − 1 are complete
+      if (limit < 0 && !set_limit()) break;
+      if (limb_ends_within(b - 1)) break;
+    }
     area[b] += varea[v];
     centroid[b] += varea[v] * V.row(v).transpose();
     for (const int w : vadj[v]) {
@@ -218,15 +243,8 @@ double surface_limb_length(const MatX3d& V, const std::vector<std::vector<int>>&
     }
   }
   for (const int v : scratch.touched) dist[v] = std::numeric_limits<double>::infinity();
-  // The limb's own ring area: median over the middle of the expected length.
-  std::vector<double> ref;
-  for (int b = bins_per_limb / 4; b <= bins_per_limb / 2 && b < nb; ++b)
-    if (area[b] > 0) ref.push_back(area[b]);
-  if (ref.empty()) return 0.0;
-  std::nth_element(ref.begin(), ref.begin() + static_cast<long>(ref.size() / 2), ref.end());
-  const double limit = body_factor * ref[ref.size() / 2];
-  int end = bins_per_limb / 2;
-  while (end + 1 < nb && area[end + 1] > 0 && area[end + 1] <= limit) ++end;
+  if (limit < 0 && !set_limit()) return 0.0;
+  limb_ends_within(nb - 1);
   double len = 0;
   Vec3 prev = V.row(tip).transpose();
   for (int b = 0; b <= end; ++b) {
@@ -251,6 +269,85 @@ int tip_vertex(const MatX3d& V, const SkeletonGraph& g, const std::vector<int>& 
     if (near[vertex_node[v]] && (V.row(static_cast<long>(v)).transpose() - o).norm() > d)
       d = (V.row(static_cast<long>(v)).transpose() - o).norm(), best = static_cast<int>(v);
   return best;
+}
+
+// A candidate partner pair {i, k} (i <= k) of the vertex correspondence, with its two-way cost.
+struct PairCandidate {
+  double cost;
+  int i, k;
+};
+
+bool key_less(const PairCandidate& a, const PairCandidate& b) {
+  return a.cost != b.cost ? a.cost < b.cost : a.i != b.i ? a.i < b.i : a.k < b.k;
+}
+
+bool same_key(const PairCandidate& a, const PairCandidate& b) { return a.cost == b.cost && a.i == b.i && a.k == b.k; }
+
+// The greedy matching of the candidates: taken by increasing (cost, i, k), each accepted when
+// both its vertices are free (sets `sym` both ways and `done`). Computed without sorting all of
+// them: a candidate that is the best remaining one at both its vertices is in the greedy
+// matching, and accepting such candidates until none is left gives exactly the greedy
+// matching (Preis 1999; the order is total, so it is unique). A few candidates are sorted
+// per vertex instead of all at once: the global sort took a third of the correspondence at
+// 70k vertices (0.2 s; 1.5M candidates over the rounds).
+void greedy_matching(const std::vector<PairCandidate>& cand, std::vector<char>& done, std::vector<int>& sym,
+                     int threads) {
+  const std::size_t nv = done.size();
+  auto ix = [](int v) { return static_cast<std::size_t>(v); };
+  std::vector<int> start(nv + 1, 0);  // vertex v's candidates: list[start[v] .. start[v + 1])
+  for (const PairCandidate& c : cand) {
+    ++start[ix(c.i) + 1];
+    if (c.k != c.i) ++start[ix(c.k) + 1];
+  }
+  for (std::size_t v = 0; v < nv; ++v) start[v + 1] += start[v];
+  std::vector<int> list(ix(start[nv]));
+  {
+    std::vector<int> fill(start.begin(), start.end() - 1);
+    for (std::size_t e = 0; e < cand.size(); ++e) {
+      list[ix(fill[ix(cand[e].i)]++)] = static_cast<int>(e);
+      if (cand[e].k != cand[e].i) list[ix(fill[ix(cand[e].k)]++)] = static_cast<int>(e);
+    }
+  }
+  detail::parallel_chunks(nv, 4096, threads, [&](std::size_t begin, std::size_t end) {
+    for (std::size_t v = begin; v < end; ++v)
+      std::sort(list.begin() + start[v], list.begin() + start[v + 1],
+                [&](int a, int b) { return key_less(cand[ix(a)], cand[ix(b)]); });
+  });
+  auto other = [](const PairCandidate& c, int v) { return c.i == v ? c.k : c.i; };
+  // v's best candidate whose other vertex is free (-1: none). `at` only moves forward: a
+  // matched vertex stays matched.
+  std::vector<int> at(start.begin(), start.end() - 1);
+  auto best = [&](int v) {
+    for (int& a = at[ix(v)]; a < start[ix(v) + 1]; ++a) {
+      const int e = list[ix(a)];
+      if (!done[ix(other(cand[ix(e)], v))]) return e;
+    }
+    return -1;
+  };
+  std::vector<int> pending;
+  for (std::size_t v = nv; v-- > 0;)
+    if (start[v + 1] > start[v] && !done[v]) pending.push_back(static_cast<int>(v));
+  while (!pending.empty()) {
+    const int v = pending.back();
+    pending.pop_back();
+    if (done[ix(v)]) continue;
+    const int e = best(v);
+    if (e < 0) continue;
+    const PairCandidate& c = cand[ix(e)];
+    const int u = other(c, v);
+    if (u != v) {
+      const int f = best(u);
+      if (f < 0 || !same_key(cand[ix(f)], c)) continue;  // u has a better one: looked at again when it goes
+    }
+    sym[ix(c.i)] = c.k, sym[ix(c.k)] = c.i;
+    done[ix(c.i)] = done[ix(c.k)] = 1;
+    // The neighbours' best candidates may have gone with these two: look at them again.
+    for (const int x : {c.i, c.k})
+      for (int a = start[ix(x)]; a < start[ix(x) + 1]; ++a) {
+        const int y = other(cand[ix(list[ix(a)])], x);
+        if (!done[ix(y)]) pending.push_back(y);
+      }
+  }
 }
 
 // The vertex correspondence M_S ↔ M_R as a map on the vertices: i ↦ k when k's mirror image
@@ -278,10 +375,6 @@ std::vector<int> mirror_correspondence(const MatX3d& VS, const MatX3d& NS, const
   auto cost = [&](int i, int k) {  // k's image as the partner of i
     return (VS.row(i) - VR.row(k)).norm() / h + opt.normal_weight * (1.0 - NS.row(i).dot(NR.row(k)));
   };
-  struct Candidate {
-    double cost;
-    int i, k;
-  };
   std::vector<int> best(nv, -1);
   std::vector<char> done(nv, 0);
   std::vector<int> open = mirrored;
@@ -298,19 +391,19 @@ std::vector<int> mirror_correspondence(const MatX3d& VS, const MatX3d& NS, const
     if (round == opt.pairing_rounds) local = completed();
     if (open.size() < 2) continue;
     const detail::PointTree tree(VR, open);
-    std::vector<Candidate> candidates;
+    std::vector<PairCandidate> candidates;
     const int wide = std::max(0, round - opt.pairing_rounds + 1);
     const std::size_t k = static_cast<std::size_t>(opt.neighbours) << std::min(wide, 20);
-    // The candidates of chunks of `open`, in parallel; the sort below orders them totally, so
+    // The candidates of chunks of `open`, in parallel; the matching orders them totally, so
     // the result does not depend on how they were gathered.
     constexpr std::size_t chunk = 512;
     const std::size_t chunks = (open.size() + chunk - 1) / chunk;
-    std::vector<std::vector<Candidate>> found(chunks);
+    std::vector<std::vector<PairCandidate>> found(chunks);
     std::vector<char> chunk_saturated(chunks, 0);
     detail::parallel_chunks(open.size(), chunk, opt.threads, [&](std::size_t begin, std::size_t end) {
       std::vector<int> rows;
       std::vector<double> d2;
-      std::vector<Candidate>& out = found[begin / chunk];
+      std::vector<PairCandidate>& out = found[begin / chunk];
       for (std::size_t at = begin; at < end; ++at) {
         const int i = open[at];
         tree.knn(VS.row(i).transpose(), k, rows, d2);
@@ -322,24 +415,18 @@ std::vector<int> mirror_correspondence(const MatX3d& VS, const MatX3d& NS, const
           if (wide > 0 && d2[q] > max_offset * max_offset) break;  // sorted: the rest are farther
           const double c = cost(i, k);
           if (round == 0 && c < b) b = c, best[i] = k;
+          // A wide round pairs only plausible partners (as the targets' max_offset), both
+          // ways: farther ones are not a mirror image, and the vertex keeps its nearest image
+          // instead.
+          if (wide > 0 && ((VS.row(i) - VR.row(k)).norm() > max_offset || (VS.row(k) - VR.row(i)).norm() > max_offset))
+            continue;
           out.push_back({c + cost(k, i), std::min(i, k), std::max(i, k)});
         }
       }
     });
     const bool saturated = std::find(chunk_saturated.begin(), chunk_saturated.end(), 1) != chunk_saturated.end();
     for (const auto& f : found) candidates.insert(candidates.end(), f.begin(), f.end());
-    std::sort(candidates.begin(), candidates.end(), [](const Candidate& a, const Candidate& b) {
-      return a.cost != b.cost ? a.cost < b.cost : a.i != b.i ? a.i < b.i : a.k < b.k;
-    });
-    for (const Candidate& c : candidates) {
-      if (done[c.i] || done[c.k]) continue;
-      // A wide round pairs only plausible partners (as the targets' max_offset): farther ones
-      // are not a mirror image, and the vertex keeps its nearest image instead.
-      if (wide > 0 && ((VS.row(c.i) - VR.row(c.k)).norm() > max_offset || (VS.row(c.k) - VR.row(c.i)).norm() > max_offset))
-        continue;
-      sym[c.i] = c.k, sym[c.k] = c.i;
-      done[c.i] = done[c.k] = 1;
-    }
+    greedy_matching(candidates, done, sym, opt.threads);
     std::vector<int> left;
     for (const int i : open)
       if (!done[i]) left.push_back(i);
