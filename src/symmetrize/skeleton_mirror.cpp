@@ -454,13 +454,10 @@ void SkeletonMirror::refine_centre_planes(const MatX3d& V, const std::vector<int
   // worst third of the correspondences left out (the body is only roughly symmetric), started
   // from the planes in `normals`.
   struct BinFit { Vec3 normal = Vec3::Zero(); double offset = 0, s = 0, cost = 0; bool valid = false; };
-  auto fit_bins = [&](const std::vector<Vec3>& normals) {
-  std::vector<BinFit> fits(static_cast<std::size_t>(bins));
-  // Bins are independent (each writes its own fit; the tree is only read).
-  detail::parallel_for(static_cast<std::size_t>(bins), threads, [&](std::size_t bin) {
-    const int k = static_cast<int>(bin);
+  auto fit_bin = [&](const std::vector<Vec3>& normals, int k) {
+    BinFit fit;
     const auto& M = members[static_cast<std::size_t>(k)];
-    if (M.size() < 30) return;
+    if (M.size() < 30) return fit;
     Vec3 w = Vec3::Zero();
     double s_sum = 0;
     for (const Member& m : M) {
@@ -468,7 +465,7 @@ void SkeletonMirror::refine_centre_planes(const MatX3d& V, const std::vector<int
       w += n.dot(normals[M.front().node]) < 0 ? -n : n;
       s_sum += node_backbone_s_[m.node];
     }
-    if (w.norm() < 1e-12) return;
+    if (w.norm() < 1e-12) return fit;
     w.normalize();
     const Vec3 w0 = w;
     double offset = 0;
@@ -517,24 +514,30 @@ void SkeletonMirror::refine_centre_planes(const MatX3d& V, const std::vector<int
       }
       w = w_new, offset = o / static_cast<double>(keep);
     }
-    BinFit& fit = fits[static_cast<std::size_t>(k)];
     fit.normal = best_w, fit.offset = best_offset, fit.cost = best_cost, fit.valid = true;
     fit.s = s_sum / static_cast<double>(M.size());
-  });
-  return fits;
+    return fit;
   };
   // Two starting planes, the better fit per bin kept: the limbs' skeleton directions (right
   // for a twisted spine, TOSCA cat1) and their roots' surface (right for a posed quadruped,
   // dog0, wolf0; see planes_from_limb_roots).
-  std::vector<BinFit> fits = fit_bins(node_normal_);
+  const std::vector<Vec3> skeleton_normals = node_normal_;
+  std::vector<Vec3> root_normals;
   if (root_fraction > 0) {
-    const std::vector<Vec3> skeleton_normals = node_normal_;
     planes_from_limb_roots(V, vertex_bone, root_fraction);
-    const std::vector<BinFit> from_roots = fit_bins(node_normal_);
+    root_normals = node_normal_;
     node_normal_ = skeleton_normals;
-    for (int k = 0; k < bins; ++k)
-      if (from_roots[k].valid && (!fits[k].valid || from_roots[k].cost < fits[k].cost)) fits[k] = from_roots[k];
   }
+  // Every (start, bin) fit is independent (each writes its own; the tree is only read): one
+  // loop over all of them keeps both threads busy where bins differ in size.
+  const std::size_t nb = static_cast<std::size_t>(bins), starts = root_fraction > 0 ? 2 : 1;
+  std::vector<BinFit> all(starts * nb);
+  detail::parallel_for(all.size(), threads, [&](std::size_t t) {
+    all[t] = fit_bin(t < nb ? skeleton_normals : root_normals, static_cast<int>(t % nb));
+  });
+  std::vector<BinFit> fits(all.begin(), all.begin() + static_cast<std::ptrdiff_t>(nb));
+  for (std::size_t k = 0; starts == 2 && k < nb; ++k)
+    if (all[nb + k].valid && (!fits[k].valid || all[nb + k].cost < fits[k].cost)) fits[k] = all[nb + k];
   std::vector<Vec3> bin_normal(static_cast<std::size_t>(bins), Vec3::Zero());
   std::vector<double> bin_offset(static_cast<std::size_t>(bins), 0.0), bin_s(static_cast<std::size_t>(bins), 0.0);
   std::vector<char> valid(static_cast<std::size_t>(bins), 0);
