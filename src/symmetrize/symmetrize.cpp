@@ -356,92 +356,118 @@ void greedy_matching(const std::vector<PairCandidate>& cand, std::vector<char>& 
 // makes the map an involution wherever both sides are sampled alike; a vertex left over
 // takes its best one-way candidate.
 //
-// Two maps come out. `local` stops after `opt.pairing_rounds` rounds among the K nearest and
-// gives the left-overs their best one-way candidate: the averaging targets use it, since a
-// vertex's nearest image is where its partner's surface is. The returned map continues with
-// `opt.wide_pairing_rounds` rounds of 2K, 4K, … neighbours among the left-overs, so that
+// Two maps come out. The constructor runs `opt.pairing_rounds` rounds among the K nearest and
+// gives the left-overs their best one-way candidate (`local()`): the averaging targets use
+// it, since a vertex's nearest image is where its partner's surface is. `complete()` goes on
+// with `opt.wide_pairing_rounds` rounds of 2K, 4K, … neighbours among the left-overs, so that
 // where the two sides are sampled differently (CGAL man, KIDS) the reported map still pairs
-// nearly every vertex (measured: docs/symmetrize.md).
-std::vector<int> mirror_correspondence(const MatX3d& VS, const MatX3d& NS, const MatX3d& VR, const MatX3d& NR,
-                                       const std::vector<char>& has_mirror, double h, double max_offset,
-                                       const SymmetrizeOptions& opt, std::vector<int>& local) {
-  const int nv = static_cast<int>(VS.rows());
-  std::vector<int> sym(nv);
-  for (int v = 0; v < nv; ++v) sym[v] = v;
-  std::vector<int> mirrored;
-  for (int v = 0; v < nv; ++v)
-    if (has_mirror[v]) mirrored.push_back(v);
-  if (mirrored.empty()) return sym;
-  auto cost = [&](int i, int k) {  // k's image as the partner of i
-    return (VS.row(i) - VR.row(k)).norm() / h + opt.normal_weight * (1.0 - NS.row(i).dot(NR.row(k)));
-  };
-  std::vector<int> best(nv, -1);
-  std::vector<char> done(nv, 0);
-  std::vector<int> open = mirrored;
+// nearly every vertex (measured: docs/symmetrize.md). Nothing but the report needs that
+// map, so it can be completed while the deformation runs.
+class MirrorPairing {
+ public:
+  MirrorPairing(const MatX3d& VS, const MatX3d& NS, const MatX3d& VR, const MatX3d& NR,
+                const std::vector<char>& has_mirror, double h, double max_offset, const SymmetrizeOptions& opt)
+      : VS_(VS), NS_(NS), VR_(VR), NR_(NR), h_(h), max_offset_(max_offset), opt_(opt) {
+    const int nv = static_cast<int>(VS.rows());
+    sym_.resize(static_cast<std::size_t>(nv));
+    for (int v = 0; v < nv; ++v) sym_[static_cast<std::size_t>(v)] = v;
+    for (int v = 0; v < nv; ++v)
+      if (has_mirror[static_cast<std::size_t>(v)]) mirrored_.push_back(v);
+    best_.assign(static_cast<std::size_t>(nv), -1);
+    done_.assign(static_cast<std::size_t>(nv), 0);
+    open_ = mirrored_;
+    // A local round that pairs nobody would repeat itself: go on to the wide ones.
+    for (int round = 0; round < opt.pairing_rounds && run_round(round, opt.threads) > 0;) ++round;
+    local_ = completed();
+  }
+
+  [[nodiscard]] const std::vector<int>& local() const { return local_; }
+
+  // The reported map, after the wide rounds (once; on `threads` threads, same result for any).
+  std::vector<int> complete(int threads) {
+    for (int wide = 1; wide <= opt_.wide_pairing_rounds; ++wide) {
+      const std::size_t before = open_.size();
+      const bool saturated = run_round(opt_.pairing_rounds + wide - 1, threads) < 0;
+      // More neighbours would only add candidates beyond max_offset, which a wide round
+      // refuses; and a wide round that paired nobody left vertices whose plausible partners
+      // are taken (the subdivided armadillo: 9.5k left-overs, 88 paired with 2K, none with
+      // 4K–16K).
+      if (!saturated || open_.size() == before) break;
+    }
+    return completed();
+  }
+
+ private:
+  double cost(int i, int k) const {  // k's image as the partner of i
+    return (VS_.row(i) - VR_.row(k)).norm() / h_ + opt_.normal_weight * (1.0 - NS_.row(i).dot(NR_.row(k)));
+  }
+
   // The pairs so far, with each vertex left over taking its best one-way candidate.
-  auto completed = [&] {
-    std::vector<int> m = sym;
-    for (const int i : mirrored)
-      if (!done[i] && best[i] >= 0) m[i] = best[i];
+  [[nodiscard]] std::vector<int> completed() const {
+    std::vector<int> m = sym_;
+    for (const int i : mirrored_)
+      if (!done_[static_cast<std::size_t>(i)] && best_[static_cast<std::size_t>(i)] >= 0)
+        m[static_cast<std::size_t>(i)] = best_[static_cast<std::size_t>(i)];
     return m;
-  };
-  // Rounds: vertices left over by one round are matched among themselves in the next.
-  const int rounds = opt.pairing_rounds + opt.wide_pairing_rounds;
-  for (int round = 0; round < rounds; ++round) {
-    if (round == opt.pairing_rounds) local = completed();
-    if (open.size() < 2) continue;
-    const detail::PointTree tree(VR, open);
-    std::vector<PairCandidate> candidates;
-    const int wide = std::max(0, round - opt.pairing_rounds + 1);
-    const std::size_t k = static_cast<std::size_t>(opt.neighbours) << std::min(wide, 20);
-    // The candidates of chunks of `open`, in parallel; the matching orders them totally, so
+  }
+
+  // One round: vertices left over by the previous one are matched among themselves. Returns
+  // how many it paired (a local round), or for a wide round that number, negated and minus
+  // one when some vertex had all its k neighbours within max_offset.
+  long run_round(int round, int threads) {
+    if (open_.size() < 2) return 0;
+    const detail::PointTree tree(VR_, open_);
+    const int wide = std::max(0, round - opt_.pairing_rounds + 1);
+    const std::size_t k = static_cast<std::size_t>(opt_.neighbours) << std::min(wide, 20);
+    const double max_offset = max_offset_;
+    // The candidates of chunks of `open_`, in parallel; the matching orders them totally, so
     // the result does not depend on how they were gathered.
     constexpr std::size_t chunk = 512;
-    const std::size_t chunks = (open.size() + chunk - 1) / chunk;
+    const std::size_t chunks = (open_.size() + chunk - 1) / chunk;
     std::vector<std::vector<PairCandidate>> found(chunks);
     std::vector<char> chunk_saturated(chunks, 0);
-    detail::parallel_chunks(open.size(), chunk, opt.threads, [&](std::size_t begin, std::size_t end) {
+    detail::parallel_chunks(open_.size(), chunk, threads, [&](std::size_t begin, std::size_t end) {
       std::vector<int> rows;
       std::vector<double> d2;
       std::vector<PairCandidate>& out = found[begin / chunk];
       for (std::size_t at = begin; at < end; ++at) {
-        const int i = open[at];
-        tree.knn(VS.row(i).transpose(), k, rows, d2);
-        // Some vertex had all k neighbours within max_offset.
+        const int i = open_[at];
+        tree.knn(VS_.row(i).transpose(), k, rows, d2);
         chunk_saturated[begin / chunk] |= rows.size() == k && d2.back() <= max_offset * max_offset;
         double b = std::numeric_limits<double>::infinity();
         for (std::size_t q = 0; q < rows.size(); ++q) {
           const int k = rows[q];
           if (wide > 0 && d2[q] > max_offset * max_offset) break;  // sorted: the rest are farther
           const double c = cost(i, k);
-          if (round == 0 && c < b) b = c, best[i] = k;
+          if (round == 0 && c < b) b = c, best_[static_cast<std::size_t>(i)] = k;
           // A wide round pairs only plausible partners (as the targets' max_offset), both
           // ways: farther ones are not a mirror image, and the vertex keeps its nearest image
           // instead.
-          if (wide > 0 && ((VS.row(i) - VR.row(k)).norm() > max_offset || (VS.row(k) - VR.row(i)).norm() > max_offset))
+          if (wide > 0 && ((VS_.row(i) - VR_.row(k)).norm() > max_offset || (VS_.row(k) - VR_.row(i)).norm() > max_offset))
             continue;
           out.push_back({c + cost(k, i), std::min(i, k), std::max(i, k)});
         }
       }
     });
-    const bool saturated = std::find(chunk_saturated.begin(), chunk_saturated.end(), 1) != chunk_saturated.end();
+    std::vector<PairCandidate> candidates;
     for (const auto& f : found) candidates.insert(candidates.end(), f.begin(), f.end());
-    greedy_matching(candidates, done, sym, opt.threads);
+    greedy_matching(candidates, done_, sym_, threads);
     std::vector<int> left;
-    for (const int i : open)
-      if (!done[i]) left.push_back(i);
-    // A local round that pairs nobody would repeat itself: go on to the wide ones.
-    if (left.size() == open.size() && round < opt.pairing_rounds - 1) round = opt.pairing_rounds - 1;
-    // More neighbours would only add candidates beyond max_offset, which a wide round refuses;
-    // and a wide round that paired nobody left vertices whose plausible partners are taken
-    // (the subdivided armadillo: 9.5k left-overs, 88 paired with 2K, none with 4K–16K).
-    if (wide > 0 && (!saturated || left.size() == open.size())) round = rounds;
-    open.swap(left);
+    for (const int i : open_)
+      if (!done_[static_cast<std::size_t>(i)]) left.push_back(i);
+    const long paired = static_cast<long>(open_.size() - left.size());
+    open_.swap(left);
+    if (wide == 0) return paired;
+    const bool saturated = std::find(chunk_saturated.begin(), chunk_saturated.end(), 1) != chunk_saturated.end();
+    return saturated ? -paired - 1 : paired;
   }
-  std::vector<int> out = completed();
-  if (opt.wide_pairing_rounds == 0) local = out;
-  return out;
-}
+
+  const MatX3d &VS_, &NS_, &VR_, &NR_;
+  double h_, max_offset_;
+  const SymmetrizeOptions& opt_;
+  std::vector<int> sym_, best_, mirrored_, open_, local_;
+  std::vector<char> done_;
+};
 
 }  // namespace
 
@@ -623,11 +649,20 @@ SymmetrizeResult symmetrize(const SurfaceMesh& mesh, const SkeletonGraph& skelet
   clock.restart();
   const SkeletonGraph& S1 = r.skeleton.skeleton;
   SkeletonMirror mirror(S1, c, r.bones);
+  // The limb chains' twists and the torso's planes read and set disjoint parts of the mirror
+  // (side frames and twists; centre normals and offsets): with helper threads they run side by
+  // side, which fills the gaps each leaves (a few bins, a few chains of unequal size).
+  auto twists = [&] {
+    if (opt.chain_twist_steps > 1)
+      mirror.refine_chain_twists(VS, w.heaviest, opt.chain_twist_steps, opt.chain_twist_min_gain, opt.threads);
+  };
+  std::future<void> twists_done;
+  if (side_threads) twists_done = std::async(std::launch::async, twists);
   if (opt.centre_plane_rounds > 0)
     mirror.refine_centre_planes(VS, w.heaviest, opt.centre_plane_bins, opt.centre_plane_rounds, opt.centre_plane_max_turn_deg,
                                 opt.centre_plane_root_fraction, opt.centre_plane_max_vertices, opt.threads);
-  if (opt.chain_twist_steps > 1)
-    mirror.refine_chain_twists(VS, w.heaviest, opt.chain_twist_steps, opt.chain_twist_min_gain, opt.threads);
+  if (twists_done.valid()) twists_done.get();
+  else twists();
   const MatX3d NS = vertex_normals(VS, F);
   MatX3d VR(nv, 3), NR(nv, 3);
   std::vector<char> has_mirror(nv, 0);
@@ -651,14 +686,19 @@ SymmetrizeResult symmetrize(const SurfaceMesh& mesh, const SkeletonGraph& skelet
     }
   });
   const double max_offset = skeleton.normalization.length_from_unit(opt.max_offset);
-  std::vector<int> local_map;
-  r.symmetric_map =
-      mirror_correspondence(VS, NS, VR, NR, has_mirror, mean_edge_length(VS, F), max_offset, opt, local_map);
+  MirrorPairing pairing(VS, NS, VR, NR, has_mirror, mean_edge_length(VS, F), max_offset, opt);
+  const std::vector<int>& local_map = pairing.local();
+  // The reported map's wide rounds need nothing computed after this point, and the
+  // deformation's factorization runs on one core: with helper threads they run beside the
+  // deformation and the measures, on one thread (the same map for any count).
+  std::future<std::vector<int>> reported_map;
+  if (side_threads) reported_map = std::async(std::launch::async, [&pairing] { return pairing.complete(1); });
   MatX3d targets = VS;
   Eigen::VectorXd weight = Eigen::VectorXd::Zero(nv);
-  int violations = 0;
-  for (int i = 0; i < nv; ++i) {
-    if (r.symmetric_map[r.symmetric_map[i]] != i) ++violations;
+  std::vector<char> constrained(static_cast<std::size_t>(nv), 0);
+  // Each vertex writes only its own target and weight.
+  detail::parallel_chunks(static_cast<std::size_t>(nv), 1024, opt.threads, [&](std::size_t begin, std::size_t end) {
+  for (int i = static_cast<int>(begin); i < static_cast<int>(end); ++i) {
     const int j = local_map[i];
     if (!has_mirror[i] || !has_mirror[j]) continue;
     if ((VS.row(i) - VR.row(j)).norm() > max_offset) continue;  // an implausible correspondence
@@ -686,9 +726,10 @@ SymmetrizeResult symmetrize(const SurfaceMesh& mesh, const SkeletonGraph& skelet
       }
     }
     weight[i] = w.rigidity[i] * w.rigidity[i];
-    ++r.constrained_vertices;
+    constrained[static_cast<std::size_t>(i)] = 1;
   }
-  r.involution_violation = static_cast<double>(violations) / nv;
+  });
+  r.constrained_vertices = static_cast<int>(std::count(constrained.begin(), constrained.end(), 1));
   r.seconds.reflection = clock.seconds();
 
   // 4. Laplacian deformation towards the average (Eq. 4).
@@ -717,6 +758,11 @@ SymmetrizeResult symmetrize(const SurfaceMesh& mesh, const SkeletonGraph& skelet
   clock.restart();
   const std::vector<double> sdf1 = region_sdf(r.mesh, tips, opt.threads);
   const std::vector<double> sdf0 = sdf_before.valid() ? sdf_before.get() : region_sdf(mesh, tips, opt.threads);
+  r.symmetric_map = reported_map.valid() ? reported_map.get() : pairing.complete(opt.threads);
+  int violations = 0;
+  for (int i = 0; i < nv; ++i)
+    if (r.symmetric_map[r.symmetric_map[i]] != i) ++violations;
+  r.involution_violation = static_cast<double>(violations) / nv;
   for (std::size_t k = 0; k < c.pairs.size(); ++k) {
     PairMeasure m;
     m.a_node = c.pairs[k].a_node, m.b_node = c.pairs[k].b_node;
