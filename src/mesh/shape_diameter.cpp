@@ -39,7 +39,8 @@ Eigen::VectorXd shape_diameter(const SurfaceMesh& mesh, const std::vector<int>& 
   Mesh cm;
   // Room for everything first: grown one element at a time, the property arrays reallocated
   // and page-faulted their way up (a third of a 20k-face mesh's set-up time, perf).
-  cm.reserve(static_cast<Mesh::size_type>(mesh.num_vertices()), static_cast<Mesh::size_type>(3 * mesh.num_faces() / 2 + 3),
+  cm.reserve(static_cast<Mesh::size_type>(mesh.num_vertices()),
+             static_cast<Mesh::size_type>(3 * mesh.num_faces() / 2 + 3),
              static_cast<Mesh::size_type>(mesh.num_faces()));
   for (int i = 0; i < mesh.num_vertices(); ++i) cm.add_vertex(Point(mesh.V(i, 0), mesh.V(i, 1), mesh.V(i, 2)));
   std::vector<Mesh::Face_index> handle(static_cast<std::size_t>(mesh.num_faces()));

@@ -1225,7 +1225,9 @@ UnusedSegmentResult remove_unused_segments(const SurfaceMesh& mesh, const Skelet
   // image across that plane free too. Only computed when a candidate is left.
   if (std::find(survivor.begin(), survivor.end(), 1) != survivor.end() && uo.confirm_on_surface) {
     const BoneSet& bones = bones_of();
-    const BoneWeights bw = bone_weights(mesh.V, mesh.F, g, bones, so.skinning);
+    SkinningOptions skinning = so.skinning;
+    skinning.threads = uo.threads;
+    const BoneWeights bw = bone_weights(mesh.V, mesh.F, g, bones, skinning);
     // The candidates' own surface is left out of the fit: where P runs through a lone limb,
     // that limb is skinned to centre bones and turned the plane towards itself (generated
     // quadrupeds with a front leg removed: 0.5 → 0.04–0.2 of its length off the plane).

@@ -537,7 +537,8 @@ void SkeletonMirror::refine_centre_planes(const MatX3d& V, const std::vector<int
   });
   std::vector<BinFit> fits(all.begin(), all.begin() + static_cast<std::ptrdiff_t>(nb));
   for (std::size_t k = 0; starts == 2 && k < nb; ++k)
-    if (all[nb + k].valid && (!fits[k].valid || all[nb + k].cost < fits[k].cost)) fits[k] = all[nb + k];
+    if (all[nb + k].valid && (!fits[k].valid || all[nb + k].cost < fits[k].cost))
+      fits[k] = all[nb + k];
   std::vector<Vec3> bin_normal(static_cast<std::size_t>(bins), Vec3::Zero());
   std::vector<double> bin_offset(static_cast<std::size_t>(bins), 0.0), bin_s(static_cast<std::size_t>(bins), 0.0);
   std::vector<char> valid(static_cast<std::size_t>(bins), 0);

@@ -7,6 +7,7 @@
 #include <Eigen/Geometry>
 
 #include "skelsym/core/exceptions.h"
+#include "../detail/parallel.h"
 #include "../detail/point_tree.h"
 
 namespace skelsym {
@@ -72,23 +73,37 @@ BoneWeights bone_weights(const MatX3d& V, const MatX3i& F, const SkeletonGraph& 
     c.erase(std::unique(c.begin(), c.end()), c.end());
   }
 
+  // Each vertex's raw weights into its own slots (vertices in parallel), then the triplets in
+  // vertex order, as a sequential loop would list them.
+  std::vector<std::size_t> first(static_cast<std::size_t>(nv) + 1, 0);
+  for (int v = 0; v < nv; ++v) {
+    const std::size_t n = candidates[out.vertex_node[v]].size();
+    if (n == 0) throw InvalidInput("skinning: a vertex's skeleton node lies on no bone");
+    first[static_cast<std::size_t>(v) + 1] = first[static_cast<std::size_t>(v)] + n;
+  }
+  std::vector<double> raw(first.back());
+  auto raw_weights = [&](std::size_t begin, std::size_t end) {
+    for (std::size_t v = begin; v < end; ++v) {
+      const std::vector<int>& c = candidates[out.vertex_node[v]];
+      const Vec3 x = V.row(static_cast<long>(v)).transpose();
+      double* d = raw.data() + first[v];
+      double dmin = std::numeric_limits<double>::infinity();
+      for (std::size_t k = 0; k < c.size(); ++k) {
+        d[k] = closest_on_bone(skeleton, bones.bones[c[k]], x).distance;
+        dmin = std::min(dmin, d[k]);
+      }
+      const double eps = 1e-12 + 1e-6 * dmin;
+      for (std::size_t k = 0; k < c.size(); ++k)
+        d[k] = std::pow((dmin + eps) / (d[k] + eps), opt.falloff);
+    }
+  };
+  detail::parallel_chunks(static_cast<std::size_t>(nv), 2048, opt.threads, raw_weights);
   std::vector<Eigen::Triplet<double>> t;
-  t.reserve(static_cast<std::size_t>(nv) * 4);
-  std::vector<double> d;
+  t.reserve(raw.size());
   for (int v = 0; v < nv; ++v) {
     const std::vector<int>& c = candidates[out.vertex_node[v]];
-    if (c.empty()) throw InvalidInput("skinning: a vertex's skeleton node lies on no bone");
-    const Vec3 x = V.row(v).transpose();
-    d.resize(c.size());
-    double dmin = std::numeric_limits<double>::infinity();
-    for (std::size_t k = 0; k < c.size(); ++k) {
-      const Bone& b = bones.bones[c[k]];
-      d[k] = closest_on_bone(skeleton, b, x).distance;
-      dmin = std::min(dmin, d[k]);
-    }
-    const double eps = 1e-12 + 1e-6 * dmin;
     for (std::size_t k = 0; k < c.size(); ++k)
-      t.emplace_back(v, c[k], std::pow((dmin + eps) / (d[k] + eps), opt.falloff));
+      t.emplace_back(v, c[k], raw[first[static_cast<std::size_t>(v)] + k]);
   }
   Eigen::SparseMatrix<double, Eigen::RowMajor> W(nv, nb);
   W.setFromTriplets(t.begin(), t.end());

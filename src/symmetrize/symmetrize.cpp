@@ -219,7 +219,8 @@ double surface_limb_length(const MatX3d& V, const std::vector<std::vector<int>>&
   // the body (at most 2 limb lengths: 20 ms a limb at 70k vertices, 24 searches per shape).
   int end = ref_last;
   auto limb_ends_within = [&](int complete) {
-    while (end + 1 < nb && end + 1 <= complete && area[end + 1] > 0 && area[end + 1] <= limit) ++end;
+    while (end + 1 < nb && end + 1 <= complete && area[end + 1] > 0 && area[end + 1] <= limit)
+      ++end;
     return end + 1 <= complete;
   };
   while (!q.empty()) {
@@ -281,7 +282,9 @@ bool key_less(const PairCandidate& a, const PairCandidate& b) {
   return a.cost != b.cost ? a.cost < b.cost : a.i != b.i ? a.i < b.i : a.k < b.k;
 }
 
-bool same_key(const PairCandidate& a, const PairCandidate& b) { return a.cost == b.cost && a.i == b.i && a.k == b.k; }
+bool same_key(const PairCandidate& a, const PairCandidate& b) {
+  return a.cost == b.cost && a.i == b.i && a.k == b.k;
+}
 
 // The greedy matching of the candidates: taken by increasing (cost, i, k), each accepted when
 // both its vertices are free (sets `sym` both ways and `done`). Computed without sorting all of
@@ -290,8 +293,8 @@ bool same_key(const PairCandidate& a, const PairCandidate& b) { return a.cost ==
 // matching (Preis 1999; the order is total, so it is unique). A few candidates are sorted
 // per vertex instead of all at once: the global sort took a third of the correspondence at
 // 70k vertices (0.2 s; 1.5M candidates over the rounds).
-void greedy_matching(const std::vector<PairCandidate>& cand, std::vector<char>& done, std::vector<int>& sym,
-                     int threads) {
+void greedy_matching(const std::vector<PairCandidate>& cand, std::vector<char>& done,
+                     std::vector<int>& sym, int threads) {
   const std::size_t nv = done.size();
   auto ix = [](int v) { return static_cast<std::size_t>(v); };
   std::vector<int> start(nv + 1, 0);  // vertex v's candidates: list[start[v] .. start[v + 1])
@@ -337,7 +340,8 @@ void greedy_matching(const std::vector<PairCandidate>& cand, std::vector<char>& 
     const int u = other(c, v);
     if (u != v) {
       const int f = best(u);
-      if (f < 0 || !same_key(cand[ix(f)], c)) continue;  // u has a better one: looked at again when it goes
+      if (f < 0 || !same_key(cand[ix(f)], c))
+        continue;  // u has a better one: looked at again when it goes
     }
     sym[ix(c.i)] = c.k, sym[ix(c.k)] = c.i;
     done[ix(c.i)] = done[ix(c.k)] = 1;
@@ -366,7 +370,8 @@ void greedy_matching(const std::vector<PairCandidate>& cand, std::vector<char>& 
 class MirrorPairing {
  public:
   MirrorPairing(const MatX3d& VS, const MatX3d& NS, const MatX3d& VR, const MatX3d& NR,
-                const std::vector<char>& has_mirror, double h, double max_offset, const SymmetrizeOptions& opt)
+                const std::vector<char>& has_mirror, double h, double max_offset,
+                const SymmetrizeOptions& opt)
       : VS_(VS), NS_(NS), VR_(VR), NR_(NR), h_(h), max_offset_(max_offset), opt_(opt) {
     const int nv = static_cast<int>(VS.rows());
     sym_.resize(static_cast<std::size_t>(nv));
@@ -399,7 +404,8 @@ class MirrorPairing {
 
  private:
   double cost(int i, int k) const {  // k's image as the partner of i
-    return (VS_.row(i) - VR_.row(k)).norm() / h_ + opt_.normal_weight * (1.0 - NS_.row(i).dot(NR_.row(k)));
+    return (VS_.row(i) - VR_.row(k)).norm() / h_ +
+           opt_.normal_weight * (1.0 - NS_.row(i).dot(NR_.row(k)));
   }
 
   // The pairs so far, with each vertex left over taking its best one-way candidate.
@@ -443,7 +449,8 @@ class MirrorPairing {
           // A wide round pairs only plausible partners (as the targets' max_offset), both
           // ways: farther ones are not a mirror image, and the vertex keeps its nearest image
           // instead.
-          if (wide > 0 && ((VS_.row(i) - VR_.row(k)).norm() > max_offset || (VS_.row(k) - VR_.row(i)).norm() > max_offset))
+          if (wide > 0 && ((VS_.row(i) - VR_.row(k)).norm() > max_offset ||
+                           (VS_.row(k) - VR_.row(i)).norm() > max_offset))
             continue;
           out.push_back({c + cost(k, i), std::min(i, k), std::max(i, k)});
         }
@@ -458,7 +465,8 @@ class MirrorPairing {
     const long paired = static_cast<long>(open_.size() - left.size());
     open_.swap(left);
     if (wide == 0) return paired;
-    const bool saturated = std::find(chunk_saturated.begin(), chunk_saturated.end(), 1) != chunk_saturated.end();
+    const bool saturated =
+        std::find(chunk_saturated.begin(), chunk_saturated.end(), 1) != chunk_saturated.end();
     return saturated ? -paired - 1 : paired;
   }
 
@@ -528,7 +536,9 @@ SymmetrizeResult symmetrize(const SurfaceMesh& mesh, const SkeletonGraph& skelet
   // 2. Skinning: M_S follows the stretched bones, scaled across to the average thickness.
   report_progress(opt.progress, "skinning", 0);
   clock.restart();
-  const BoneWeights w = bone_weights(V0, F, skeleton, r.bones, opt.skinning);
+  SkinningOptions skinning = opt.skinning;
+  skinning.threads = opt.threads;
+  const BoneWeights w = bone_weights(V0, F, skeleton, r.bones, skinning);
   // The report's per-pair SDF of the input's tip regions depends on nothing computed below: with
   // more than one thread it runs on one of its own while the shape is skinned, reflected and
   // deformed (the deformation's factorization leaves the other cores idle). Each face's value
@@ -654,15 +664,18 @@ SymmetrizeResult symmetrize(const SurfaceMesh& mesh, const SkeletonGraph& skelet
   // side, which fills the gaps each leaves (a few bins, a few chains of unequal size).
   auto twists = [&] {
     if (opt.chain_twist_steps > 1)
-      mirror.refine_chain_twists(VS, w.heaviest, opt.chain_twist_steps, opt.chain_twist_min_gain, opt.threads);
+      mirror.refine_chain_twists(VS, w.heaviest, opt.chain_twist_steps, opt.chain_twist_min_gain,
+                                 opt.threads);
   };
   std::future<void> twists_done;
   if (side_threads) twists_done = std::async(std::launch::async, twists);
   if (opt.centre_plane_rounds > 0)
     mirror.refine_centre_planes(VS, w.heaviest, opt.centre_plane_bins, opt.centre_plane_rounds, opt.centre_plane_max_turn_deg,
                                 opt.centre_plane_root_fraction, opt.centre_plane_max_vertices, opt.threads);
-  if (twists_done.valid()) twists_done.get();
-  else twists();
+  if (twists_done.valid())
+    twists_done.get();
+  else
+    twists();
   const MatX3d NS = vertex_normals(VS, F);
   MatX3d VR(nv, 3), NR(nv, 3);
   std::vector<char> has_mirror(nv, 0);
@@ -692,16 +705,16 @@ SymmetrizeResult symmetrize(const SurfaceMesh& mesh, const SkeletonGraph& skelet
   // deformation's factorization runs on one core: with helper threads they run beside the
   // deformation and the measures, on one thread (the same map for any count).
   std::future<std::vector<int>> reported_map;
-  if (side_threads) reported_map = std::async(std::launch::async, [&pairing] { return pairing.complete(1); });
+  if (side_threads)
+    reported_map = std::async(std::launch::async, [&pairing] { return pairing.complete(1); });
   MatX3d targets = VS;
   Eigen::VectorXd weight = Eigen::VectorXd::Zero(nv);
   std::vector<char> constrained(static_cast<std::size_t>(nv), 0);
   // Each vertex writes only its own target and weight.
-  detail::parallel_chunks(static_cast<std::size_t>(nv), 1024, opt.threads, [&](std::size_t begin, std::size_t end) {
-  for (int i = static_cast<int>(begin); i < static_cast<int>(end); ++i) {
+  auto average = [&](int i) {
     const int j = local_map[i];
-    if (!has_mirror[i] || !has_mirror[j]) continue;
-    if ((VS.row(i) - VR.row(j)).norm() > max_offset) continue;  // an implausible correspondence
+    if (!has_mirror[i] || !has_mirror[j]) return;
+    if ((VS.row(i) - VR.row(j)).norm() > max_offset) return;  // an implausible correspondence
     targets.row(i) = 0.5 * (VS.row(i) + VR.row(j));
     const int bone = w.heaviest[i];
     if (opt.radial_average && bone >= 0) {
@@ -716,7 +729,8 @@ SymmetrizeResult symmetrize(const SurfaceMesh& mesh, const SkeletonGraph& skelet
         // its partner's angular mismatch about the bone (10–20° on posed limbs); the
         // Laplacian fit of such targets lies inside the tube by r·(1 − cos), and equal limbs
         // came out 1.4% thinner (docs/symmetrize.md).
-        if (ri > 0 && rj > 0) targets.row(i) = (own.point + (vi - own.point) * (0.5 * (ri + rj) / ri)).transpose();
+        if (ri > 0 && rj > 0)
+          targets.row(i) = (own.point + (vi - own.point) * (0.5 * (ri + rj) / ri)).transpose();
       } else {
         const Vec3 t = targets.row(i).transpose();
         const BonePoint at = closest_on_bone(S1, b, t);
@@ -727,7 +741,9 @@ SymmetrizeResult symmetrize(const SurfaceMesh& mesh, const SkeletonGraph& skelet
     }
     weight[i] = w.rigidity[i] * w.rigidity[i];
     constrained[static_cast<std::size_t>(i)] = 1;
-  }
+  };
+  detail::parallel_chunks(static_cast<std::size_t>(nv), 1024, opt.threads, [&](std::size_t begin, std::size_t end) {
+    for (std::size_t i = begin; i < end; ++i) average(static_cast<int>(i));
   });
   r.constrained_vertices = static_cast<int>(std::count(constrained.begin(), constrained.end(), 1));
   r.seconds.reflection = clock.seconds();

@@ -25,6 +25,9 @@ struct SkinningOptions {
   int smoothing_rounds = 3;
   /// Weights below this are dropped (and the rest renormalized), to keep the matrix sparse.
   double min_weight = 0.01;
+  /// Threads for the vertices' distances to their bones (0 = all hardware threads); each
+  /// vertex is computed alone, so the weights are the same for any count.
+  int threads = 0;
 };
 
 /// Per-vertex bone weights.
