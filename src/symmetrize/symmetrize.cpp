@@ -1,6 +1,7 @@
 #include "skelsym/symmetrize/symmetrize.h"
 
 #include <algorithm>
+#include <cassert>
 #include <cmath>
 #include <future>
 #include <limits>
@@ -297,6 +298,21 @@ void greedy_matching(const std::vector<PairCandidate>& cand, std::vector<char>& 
                      std::vector<int>& sym, int threads) {
   const std::size_t nv = done.size();
   auto ix = [](int v) { return static_cast<std::size_t>(v); };
+#ifndef NDEBUG
+  // Builds with assertions (the tests') check it against the plain greedy scan of the sorted
+  // candidates, on every shape they symmetrize.
+  std::vector<char> scan_done = done;
+  std::vector<int> scan_sym = sym;
+  {
+    std::vector<PairCandidate> sorted = cand;
+    std::sort(sorted.begin(), sorted.end(), key_less);
+    for (const PairCandidate& c : sorted) {
+      if (scan_done[ix(c.i)] || scan_done[ix(c.k)]) continue;
+      scan_sym[ix(c.i)] = c.k, scan_sym[ix(c.k)] = c.i;
+      scan_done[ix(c.i)] = scan_done[ix(c.k)] = 1;
+    }
+  }
+#endif
   std::vector<int> start(nv + 1, 0);  // vertex v's candidates: list[start[v] .. start[v + 1])
   for (const PairCandidate& c : cand) {
     ++start[ix(c.i) + 1];
@@ -352,6 +368,7 @@ void greedy_matching(const std::vector<PairCandidate>& cand, std::vector<char>& 
         if (!done[ix(y)]) pending.push_back(y);
       }
   }
+  assert(done == scan_done && sym == scan_sym);
 }
 
 // The vertex correspondence M_S ↔ M_R as a map on the vertices: i ↦ k when k's mirror image
