@@ -238,8 +238,10 @@ TEST_CASE("the symmetric map is a near-involution that maps left tips to right t
 }
 
 TEST_CASE("symmetrize does not depend on the number of threads", "[symmetrize]") {
-  // The SDF rays, torso bins, chain twists, reflection and vertex correspondence run on worker
-  // threads; each writes per-item results, so the output must be the same bits for any count.
+  // The bone weights, SDF rays, torso bins, chain twists, reflection, vertex correspondence and
+  // averaging targets run on worker threads, and with more than one thread the twists run
+  // beside the planes and the reported map's wide rounds beside the deformation; each writes
+  // per-item results, so the output must be the same bits for any count.
   // The CGAL camel reaches every threaded part (an unpaired branch is tested on the refined
   // torso plane before it is kept).
   const SurfaceMesh mesh = read_mesh(shared_data("meshes/cgal/camel.off"));
@@ -256,6 +258,8 @@ TEST_CASE("symmetrize does not depend on the number of threads", "[symmetrize]")
     const SymmetrizeResult r = symmetrize(mesh, b.skeleton, b.path, b.pairs, o);
     CHECK(r.mesh.V == r1.mesh.V);
     CHECK(r.symmetric_map == r1.symmetric_map);
+    CHECK(r.involution_violation == r1.involution_violation);
+    CHECK(r.constrained_vertices == r1.constrained_vertices);
     REQUIRE(r.pairs.size() == r1.pairs.size());
     for (std::size_t k = 0; k < r.pairs.size(); ++k) {
       // Same bits (NaN where a region had no value on both).
