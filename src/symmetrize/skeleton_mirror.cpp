@@ -229,6 +229,16 @@ SkeletonMirror::SkeletonMirror(const SkeletonGraph& g, const SkeletonCorresponde
   }
 }
 
+// B's frame turned about its first axis (the chain's direction) by `twist`: A → B uses it as
+// the image frame, B → A as the source frame, so the map stays an involution.
+void SkeletonMirror::apply_twist(Local& L, bool side_a, double twist) {
+  if (twist == 0.0) return;
+  Eigen::Matrix3d Rx = Eigen::Matrix3d::Identity();
+  Rx(1, 1) = Rx(2, 2) = std::cos(twist);
+  Rx(2, 1) = std::sin(twist), Rx(1, 2) = -std::sin(twist);
+  (side_a ? L.image_frame : L.frame) = (side_a ? L.image_frame : L.frame) * Rx;
+}
+
 SkeletonMirror::Local SkeletonMirror::local(const Vec3& x, int bone) const {
   Local L;
   const SkeletonGraph& g = *g_;
@@ -265,16 +275,9 @@ SkeletonMirror::Local SkeletonMirror::local(const Vec3& x, int bone) const {
            side_a ? 1.0 : -1.0, L.origin, L.frame);
   at_ratio(g, side_a ? ch.b : ch.a, side_a ? s_b : s_a, side_a ? frames_b_[chain] : frames_a_[chain], r,
            side_a ? -1.0 : 1.0, L.image_origin, L.image_frame);
-  const double twist = static_cast<std::size_t>(chain) < twist_.size() ? twist_[static_cast<std::size_t>(chain)] : 0.0;
-  if (twist != 0.0) {
-    // B's frame turned about its first axis (the chain's direction): A → B uses it as the
-    // image frame, B → A as the source frame, so the map stays an involution.
-    Eigen::Matrix3d Rx = Eigen::Matrix3d::Identity();
-    Rx(1, 1) = Rx(2, 2) = std::cos(twist);
-    Rx(2, 1) = std::sin(twist), Rx(1, 2) = -std::sin(twist);
-    (side_a ? L.image_frame : L.frame) = (side_a ? L.image_frame : L.frame) * Rx;
-  }
   L.ok = true;
+  const double twist = static_cast<std::size_t>(chain) < twist_.size() ? twist_[static_cast<std::size_t>(chain)] : 0.0;
+  apply_twist(L, side_a, twist);
   return L;
 }
 
@@ -294,16 +297,26 @@ int SkeletonMirror::refine_chain_twists(const MatX3d& V, const std::vector<int>&
   detail::parallel_for(nc, threads, [&](std::size_t ch) {
     if (on_a[ch].size() < 50 || on_b[ch].size() < 50) return;
     const detail::PointTree tree(V, on_b[ch]);
+    // The samples' frames without a twist, found once (the bone point and both chains'
+    // frames do not depend on it); each angle then only turns the image frame, as local()
+    // would.
     std::vector<int> sample;
+    std::vector<Local> untwisted;
     const std::size_t stride = std::max<std::size_t>(1, on_a[ch].size() / 400);
-    for (std::size_t i = 0; i < on_a[ch].size(); i += stride) sample.push_back(on_a[ch][i]);
+    for (std::size_t i = 0; i < on_a[ch].size(); i += stride) {
+      const int v = on_a[ch][i];
+      const Local L = local(V.row(v).transpose(), vertex_bone[static_cast<std::size_t>(v)]);
+      if (!L.ok) continue;
+      sample.push_back(v);
+      untwisted.push_back(L);
+    }
     auto cost = [&](double angle) {
-      twist_[ch] = angle;
       std::vector<double> d;
       d.reserve(sample.size());
-      for (const int v : sample) {
-        Vec3 image;
-        if (!reflect(V.row(v).transpose(), vertex_bone[static_cast<std::size_t>(v)], image)) continue;
+      for (std::size_t i = 0; i < sample.size(); ++i) {
+        Local L = untwisted[i];
+        apply_twist(L, true, angle);
+        const Vec3 image = image_of(L, V.row(sample[i]).transpose());
         d.push_back((V.row(tree.nearest(image)).transpose() - image).norm());
       }
       if (d.empty()) return std::numeric_limits<double>::infinity();
@@ -358,6 +371,11 @@ bool SkeletonMirror::reflect(const Vec3& x, int bone, Vec3& image, Eigen::Matrix
   image = L.image_origin + M * (x - L.origin);
   if (linear) *linear = M;
   return true;
+}
+
+Vec3 SkeletonMirror::image_of(const Local& L, const Vec3& x) {
+  const Eigen::Matrix3d M = L.image_frame * L.frame.transpose();
+  return L.image_origin + M * (x - L.origin);
 }
 
 // The left-right direction at each limb pair's join from the surface: the centroid of the

@@ -79,6 +79,8 @@ class SkeletonMirror {
     bool ok = false;
   };
   [[nodiscard]] Local local(const Vec3& x, int bone) const;
+  static void apply_twist(Local& L, bool side_a, double twist);
+  [[nodiscard]] static Vec3 image_of(const Local& L, const Vec3& x);
   void planes_from_limb_roots(const MatX3d& V, const std::vector<int>& vertex_bone, double root_fraction);
 
   const SkeletonGraph* g_;
