@@ -35,7 +35,8 @@ namespace {
 // Whether face f's normal turned by more than 90° from the input (a sliver of the input never).
 bool face_flipped(const MatX3d& V0, const MatX3d& V, const MatX3i& F, int f, double min_area) {
   auto normal = [&](const MatX3d& X) {
-    const Vec3 a = X.row(F(f, 0)).transpose(), b = X.row(F(f, 1)).transpose(), c = X.row(F(f, 2)).transpose();
+    const Vec3 a = X.row(F(f, 0)).transpose(), b = X.row(F(f, 1)).transpose(),
+               c = X.row(F(f, 2)).transpose();
     return Vec3((b - a).cross(c - a));
   };
   const Vec3 n0 = normal(V0);
@@ -56,7 +57,8 @@ class FlipTracker {
     faces_.resize(static_cast<std::size_t>(start_.back()));
     std::vector<int> fill(start_.begin(), start_.end() - 1);
     for (int f = 0; f < F.rows(); ++f)
-      for (int k = 0; k < 3; ++k) faces_[static_cast<std::size_t>(fill[static_cast<std::size_t>(F(f, k))]++)] = f;
+      for (int k = 0; k < 3; ++k)
+        faces_[static_cast<std::size_t>(fill[static_cast<std::size_t>(F(f, k))]++)] = f;
     set(flipped);
   }
 
