@@ -96,8 +96,7 @@ Eigen::SparseMatrix<double> cotangent_laplacian(const MatX3d& V, const MatX3i& F
 struct LaplacianDeformer::Impl {
   LaplacianOptions opt;
   long n = 0;
-  Eigen::SparseMatrix<double> D;  // Δ
-  Eigen::MatrixXd delta;          // L = Δ·V
+  Eigen::MatrixXd DL;  // w_L·Δᵀ·L = w_L·ΔΔV, the shape's part of the right-hand side
   Eigen::SparseMatrix<double> A;  // ΔᵀΔ with every diagonal entry present; weights added per solve
   std::vector<double> diagonal;   // ΔᵀΔ's diagonal
   std::vector<double*> diagonal_slot;
@@ -116,12 +115,13 @@ LaplacianDeformer::LaplacianDeformer(const MatX3d& V, const MatX3i& F, const Lap
   Stopwatch clock;
   m.opt = options;
   m.n = V.rows();
-  m.D = cotangent_laplacian(V, F);
-  m.delta = m.D * Eigen::MatrixXd(V);  // Laplacian coordinates of V
+  const Eigen::SparseMatrix<double> D = cotangent_laplacian(V, F);
+  const Eigen::MatrixXd delta = D * Eigen::MatrixXd(V);  // Laplacian coordinates L of V
   // Δ is symmetric (each weight is inserted at (i, j) and (j, i)), so ΔᵀΔ = ΔΔ and Δᵀx = Δx;
   // the column-major product skips the transposed copy Eigen makes for Δᵀ (measured 2-3x
   // faster, same values).
-  m.A = m.D * m.D;
+  m.DL = m.opt.w_L * (D * delta);
+  m.A = D * D;
   // Every diagonal entry exists before the pattern is analysed (a vertex without faces has
   // none in ΔΔ); deform() then writes ΔΔ_ii + (W_i + regularization) into them, the sum
   // laplacian_deform always formed.
@@ -168,7 +168,7 @@ MatX3d LaplacianDeformer::deform(const MatX3d& targets, const Eigen::VectorXd& w
   Stopwatch clock;
   const Eigen::VectorXd w = weights.array() + m.opt.regularization;
   for (long i = 0; i < n; ++i) *m.diagonal_slot[static_cast<std::size_t>(i)] = m.diagonal[static_cast<std::size_t>(i)] + w[i];
-  const Eigen::MatrixXd rhs = m.opt.w_L * (m.D * m.delta) + w.asDiagonal() * Eigen::MatrixXd(targets);
+  const Eigen::MatrixXd rhs = m.DL + w.asDiagonal() * Eigen::MatrixXd(targets);
   double factor_seconds = 0.0;
   const char* solver_name = "eigen-simplicial-ldlt";
   // Factors A numerically, then solves for x, y, z; an empty result when either step fails.

@@ -367,14 +367,13 @@ bool SkeletonMirror::reflect(const Vec3& x, int bone, Vec3& image, Eigen::Matrix
     if (linear) linear->setIdentity();
     return false;
   }
-  const Eigen::Matrix3d M = L.image_frame * L.frame.transpose();
-  image = L.image_origin + M * (x - L.origin);
-  if (linear) *linear = M;
+  image = image_of(L, x, linear);
   return true;
 }
 
-Vec3 SkeletonMirror::image_of(const Local& L, const Vec3& x) {
+Vec3 SkeletonMirror::image_of(const Local& L, const Vec3& x, Eigen::Matrix3d* linear) {
   const Eigen::Matrix3d M = L.image_frame * L.frame.transpose();
+  if (linear) *linear = M;
   return L.image_origin + M * (x - L.origin);
 }
 

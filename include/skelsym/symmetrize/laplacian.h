@@ -57,18 +57,19 @@ struct LaplacianStats {
 MatX3d laplacian_deform(const MatX3d& V, const MatX3i& F, const MatX3d& targets, const Eigen::VectorXd& weights,
                         const LaplacianOptions& options = {}, LaplacianStats* stats = nullptr);
 
-/// `laplacian_deform` in two steps. What depends on the shape alone (Δ, L, ΔᵀΔ, the ordering and
-/// the symbolic factorization, about a third of the work) is prepared by the constructor, so
-/// that a caller can run it while it computes the constraints; `deform` adds the weights,
-/// factors numerically and solves. The result is the same as laplacian_deform's, bit for bit.
+/// `laplacian_deform` in two steps. What depends on the shape alone (Δ, ΔᵀΔ, the Laplacian part
+/// of the right-hand side ΔᵀL, the ordering and the symbolic factorization, about a third of the
+/// work) is prepared by the constructor, so that a caller can run it while it computes the
+/// constraints; `deform` adds the weights, factors numerically and solves. The result is the same
+/// as laplacian_deform's, bit for bit.
 class LaplacianDeformer {
  public:
-  /// 	hrow InvalidInput on an out-of-range face index.
+  /// \throw InvalidInput on an out-of-range face index.
   LaplacianDeformer(const MatX3d& V, const MatX3i& F, const LaplacianOptions& options = {});
   ~LaplacianDeformer();
   LaplacianDeformer(LaplacianDeformer&&) noexcept;
   LaplacianDeformer& operator=(LaplacianDeformer&&) noexcept;
-  /// 	hrow InvalidInput on size mismatch or negative weights; SolverError if factoring fails.
+  /// \throw InvalidInput on size mismatch or negative weights; SolverError if factoring fails.
   [[nodiscard]] MatX3d deform(const MatX3d& targets, const Eigen::VectorXd& weights, LaplacianStats* stats = nullptr);
 
  private:

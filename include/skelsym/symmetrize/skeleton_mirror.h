@@ -80,7 +80,9 @@ class SkeletonMirror {
   };
   [[nodiscard]] Local local(const Vec3& x, int bone) const;
   static void apply_twist(Local& L, bool side_a, double twist);
-  [[nodiscard]] static Vec3 image_of(const Local& L, const Vec3& x);
+  /// x's image through L (and, if asked, the linear part of that map).
+  [[nodiscard]] static Vec3 image_of(const Local& L, const Vec3& x,
+                                     Eigen::Matrix3d* linear = nullptr);
   void planes_from_limb_roots(const MatX3d& V, const std::vector<int>& vertex_bone, double root_fraction);
 
   const SkeletonGraph* g_;
