@@ -416,6 +416,7 @@ class MirrorPairing {
       // 4K–16K).
       if (!saturated || open_.size() == before) break;
     }
+    augment();
     return completed();
   }
 
@@ -432,6 +433,115 @@ class MirrorPairing {
       if (!done_[static_cast<std::size_t>(i)] && best_[static_cast<std::size_t>(i)] >= 0)
         m[static_cast<std::size_t>(i)] = best_[static_cast<std::size_t>(i)];
     return m;
+  }
+
+  // Augmenting paths for the vertices the rounds left over (Berge; the forest search of
+  // Edmonds without blossoms, phases as Hopcroft–Karp). Where one side has more vertices than
+  // the other over a few tens of edges, a left-over's image lands where every vertex is
+  // taken, and the nearest free vertex lies 20–40 edges from it (horse.ply, the libigl
+  // armadillo). An alternating path from one left-over to another moves each pair on it by
+  // a vertex or two, so the map's error grows a little along the path and two more vertices
+  // are in mutual pairs. Each phase grows, from all left-overs at once, trees of alternating
+  // paths through plausible partners (among the 2K nearest images, within max_offset both
+  // ways; a vertex paired with itself, on the mirror plane, is not moved); an edge between
+  // two trees is an augmenting path. The shortest are applied first, trees disjoint; at most
+  // `augmenting_path_pairs` pairs are moved per side of a path.
+  void augment() {
+    if (opt_.augmenting_path_pairs <= 0 || open_.size() < 2) return;
+    const std::size_t nv = sym_.size();
+    auto ix = [](int v) { return static_cast<std::size_t>(v); };
+    const detail::PointTree tree(VR_, mirrored_);
+    const std::size_t kn = static_cast<std::size_t>(opt_.neighbours) * 2;
+    // Each vertex's plausible partners, cheapest first, found when first needed.
+    std::vector<std::vector<int>> partners(nv);
+    std::vector<char> known(nv, 0);
+    std::vector<int> rows;
+    std::vector<double> d2;
+    std::vector<std::pair<double, int>> by_cost;
+    auto plausible = [&](int u) -> const std::vector<int>& {
+      if (!known[ix(u)]) {
+        known[ix(u)] = 1;
+        tree.knn(VS_.row(u).transpose(), kn, rows, d2);
+        by_cost.clear();
+        for (std::size_t q = 0; q < rows.size(); ++q) {
+          const int v = rows[q];
+          if (v == u || d2[q] > max_offset_ * max_offset_ ||
+              (VS_.row(v) - VR_.row(u)).norm() > max_offset_)
+            continue;
+          by_cost.emplace_back(cost(u, v) + cost(v, u), v);
+        }
+        std::sort(by_cost.begin(), by_cost.end());
+        for (const auto& [c, v] : by_cost) partners[ix(u)].push_back(v);
+      }
+      return partners[ix(u)];
+    };
+    const int max_level = opt_.augmenting_path_pairs;
+    enum : char { kNone, kOuter, kInner };
+    std::vector<char> label(nv);
+    std::vector<int> root(nv), parent(nv), level(nv);
+    std::vector<int> queue;
+    struct Bridge {
+      int length, u, v;
+    };
+    std::vector<Bridge> bridges;
+    std::vector<char> used(nv);
+    // x (outer) and the tree path above it pair afresh, x with `partner`.
+    auto flip = [&](int x, int partner) {
+      while (true) {
+        const int old = parent[ix(x)] < 0 ? -1 : sym_[ix(x)];
+        sym_[ix(x)] = partner, sym_[ix(partner)] = x;
+        if (old < 0) return;
+        partner = old, x = parent[ix(x)];
+      }
+    };
+    while (open_.size() >= 2) {
+      std::fill(label.begin(), label.end(), kNone);
+      queue.clear();
+      bridges.clear();
+      for (const int r : open_) {
+        label[ix(r)] = kOuter, root[ix(r)] = r, parent[ix(r)] = -1, level[ix(r)] = 0;
+        queue.push_back(r);
+      }
+      for (std::size_t head = 0; head < queue.size(); ++head) {
+        const int u = queue[head];
+        for (const int v : plausible(u)) {
+          if (label[ix(v)] == kOuter) {
+            if (root[ix(v)] != root[ix(u)]) bridges.push_back({level[ix(u)] + level[ix(v)], u, v});
+            continue;
+          }
+          if (label[ix(v)] != kNone || level[ix(u)] >= max_level) continue;
+          const int w = sym_[ix(v)];
+          if (w == v || label[ix(w)] != kNone) continue;
+          label[ix(v)] = kInner, label[ix(w)] = kOuter;
+          root[ix(w)] = root[ix(u)], parent[ix(w)] = u, level[ix(w)] = level[ix(u)] + 1;
+          queue.push_back(w);
+        }
+      }
+      std::sort(bridges.begin(), bridges.end(), [](const Bridge& a, const Bridge& b) {
+        return a.length != b.length ? a.length < b.length : a.u != b.u ? a.u < b.u : a.v < b.v;
+      });
+      std::fill(used.begin(), used.end(), 0);
+      long applied = 0;
+      for (const Bridge& b : bridges) {
+        const int ra = root[ix(b.u)], rb = root[ix(b.v)];
+        if (used[ix(ra)] || used[ix(rb)]) continue;
+        used[ix(ra)] = used[ix(rb)] = 1;
+        const int inner_v = parent[ix(b.v)] < 0 ? -1 : sym_[ix(b.v)];
+        flip(b.u, b.v);
+        if (inner_v >= 0) flip(parent[ix(b.v)], inner_v);
+        done_[ix(ra)] = done_[ix(rb)] = 1;
+        ++applied;
+      }
+      if (applied == 0) break;
+      std::vector<int> left;
+      for (const int i : open_)
+        if (!done_[ix(i)]) left.push_back(i);
+      open_.swap(left);
+    }
+#ifndef NDEBUG
+    for (const int v : mirrored_)
+      if (done_[ix(v)]) assert(sym_[ix(sym_[ix(v)])] == v);
+#endif
   }
 
   // One round: vertices left over by the previous one are matched among themselves. Returns
@@ -514,10 +624,11 @@ SymmetrizeResult symmetrize(const SurfaceMesh& mesh, const SkeletonGraph& skelet
                             const std::vector<EndNodePair>& pairs, const SymmetrizeOptions& opt) {
   Stopwatch total, clock;
   detail::check_symmetrize_inputs(mesh, skeleton, "symmetrize");
-  if (opt.neighbours < 1 || opt.thickness_bins < 1 || opt.bone_tolerance < 0 || opt.pairing_rounds < 1 ||
-      opt.wide_pairing_rounds < 0)
-    throw InvalidInput("symmetrize: neighbours, thickness_bins and pairing_rounds must be >= 1, bone_tolerance and "
-                       "wide_pairing_rounds >= 0");
+  if (opt.neighbours < 1 || opt.thickness_bins < 1 || opt.bone_tolerance < 0 ||
+      opt.pairing_rounds < 1 || opt.wide_pairing_rounds < 0 || opt.augmenting_path_pairs < 0)
+    throw InvalidInput(
+        "symmetrize: neighbours, thickness_bins and pairing_rounds must be >= 1, bone_tolerance, "
+        "wide_pairing_rounds and augmenting_path_pairs >= 0");
   if (opt.remove_unused) {
     // Remove first, then average the trimmed shape (ids from here on are the trimmed ones).
     Stopwatch unused_clock;

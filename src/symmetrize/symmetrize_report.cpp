@@ -125,7 +125,8 @@ void write_symmetrize_report(const std::string& path, const SymmetrizeResult& r,
                     {"neighbours", options.neighbours},
                     {"normal_weight", options.normal_weight},
                     {"pairing_rounds", options.pairing_rounds},
-                    {"wide_pairing_rounds", options.wide_pairing_rounds}};
+                    {"wide_pairing_rounds", options.wide_pairing_rounds},
+                    {"augmenting_path_pairs", options.augmenting_path_pairs}};
   json seconds = {{"unused", r.seconds.unused}, {"correspondence", r.seconds.correspondence}, {"skinning", r.seconds.skinning},
                   {"reflection", r.seconds.reflection},         {"deformation", r.seconds.deformation},
                   {"measures", r.seconds.measures},             {"symmetrize", r.seconds.total}};

@@ -98,7 +98,7 @@ TEST_CASE("the other human and animal meshes stay valid where the input was and 
   // the skinned shape. The armadillos kept 2 and 19 flipped faces while their backbone was
   // wrong (a toe paired with the tail); with the end forks collapsed (docs/skeleton.md) they
   // have none. KIDS 0001 (open, 60k vertices) kept 93 while the fallback was a hard copy of a
-  // growing region; blended in, none.
+  // growing region; blended in, none. The symmetric map is a near-involution on each.
   std::vector<std::string> files = animal_meshes();
   files.push_back("meshes/kids/0001.isometry.1.off");
   for (const std::string& file : files) {
@@ -115,6 +115,9 @@ TEST_CASE("the other human and animal meshes stay valid where the input was and 
     if (before.closed_manifold) CHECK(dc.closed_manifold);
     CHECK(dc.new_degenerate == 0);
     CHECK(dc.flipped == 0);
+    // 0.0–4.3% (2026-12-15); without the augmenting paths CGAL man.off, horse.ply and the
+    // libigl armadillo had 5.5%, 5.5% and 6.4% (docs/symmetrize.md).
+    CHECK(r.involution_violation <= 0.05);
   }
 }
 

@@ -64,7 +64,8 @@ TEST_CASE("KIDS: the symmetric map is a near-involution that agrees with the gro
   // The two sides of this 60k-vertex scan are sampled differently: with the pairing rounds
   // among the 8 nearest alone, 12.3% of the vertices were not in mutual pairs (measured
   // 2026-12-14). The wide rounds pair them where a plausible partner exists (4.0%), at a cost
-  // of 1.1 points within 0.05 (87.9 → 86.8%, docs/symmetrize.md).
+  // of 1.1 points within 0.05 (87.9 → 86.8%, docs/symmetrize.md); augmenting paths then pair
+  // more of them (2.8%).
   const SurfaceMesh mesh = read_mesh(shared_data("meshes/kids/0001.isometry.1.off"));
   const std::vector<int> gt = read_tosca_full_sym(shared_data("meshes/kids/sym.txt"), mesh.num_vertices());
   const SkeletonExtractionResult sk = extract_skeleton(mesh);
@@ -74,12 +75,22 @@ TEST_CASE("KIDS: the symmetric map is a near-involution that agrees with the gro
   WARN("KIDS: " << 100 * s.fraction_within << "% within 0.05, involution violation " << 100 * r.involution_violation << "%");
   CHECK(involution_violation(r.symmetric_map) == Approx(r.involution_violation));
   CHECK(r.involution_violation <= 0.05);
-  CHECK(s.fraction_within >= 0.86);  // 86.8%; pairing implausible partners too gave 85.5%
-  // The wide rounds complete the reported map only: the averaging's targets, and so the
-  // output shape, are those of the local rounds.
+  CHECK(s.fraction_within >= 0.86);  // 86.7%; pairing implausible partners too gave 85.5%
+  // The wide rounds and the augmenting paths complete the reported map only: the averaging's
+  // targets, and so the output shape, are those of the local rounds.
   SymmetrizeOptions local;
   local.wide_pairing_rounds = 0;
+  local.augmenting_path_pairs = 0;
   const SymmetrizeResult l = symmetrize(mesh, b.skeleton, b.path, b.pairs, local);
   CHECK(l.mesh.V == r.mesh.V);
   CHECK(l.involution_violation > r.involution_violation);
+  // The augmenting paths pair a quarter of what the wide rounds leave over (4.1% → 2.8%)
+  // and move the pairs along them by a vertex or two: the score stays (87.0% → 86.7%).
+  SymmetrizeOptions wide;
+  wide.augmenting_path_pairs = 0;
+  const SymmetrizeResult w = symmetrize(mesh, b.skeleton, b.path, b.pairs, wide);
+  const SymmetryMapScore sw = score_symmetric_map(w.mesh, w.symmetric_map, pairs_from_map(gt, 10));
+  CHECK(w.mesh.V == r.mesh.V);
+  CHECK(r.involution_violation < 0.8 * w.involution_violation);
+  CHECK(s.fraction_within >= sw.fraction_within - 0.01);
 }

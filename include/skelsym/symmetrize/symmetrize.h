@@ -70,6 +70,15 @@ struct SymmetrizeOptions {
   /// mutual pairs with 0 / 4 extra rounds: KIDS 12.3% / 4.0%, CGAL man.off 11.4% / 5.6%
   /// (docs/symmetrize.md). The output shape does not depend on them.
   int wide_pairing_rounds = 4;
+  /// Then, for the reported map too, the vertices still left over are paired along
+  /// augmenting paths: a left-over takes a plausible partner (among the 2K nearest images,
+  /// within `max_offset` both ways) whose partner takes another, and so on, until another
+  /// left-over is reached, moving at most this many pairs on each side, each by a vertex or
+  /// two (0 = off). Where one side has more vertices than the other over a few tens of edges,
+  /// the wide rounds cannot pair them: not in mutual pairs with 0 / 32, CGAL man.off 5.5% /
+  /// 3.5%, horse.ply 5.5% / 3.9%, libigl armadillo 6.4% / 4.3%, ground-truth scores within
+  /// 0.3 points (docs/symmetrize.md).
+  int augmenting_path_pairs = 32;
   /// A correspondence whose two vertices lie farther apart than this (unit-cube units) after
   /// reflection is not used as a constraint (our stand-in for the paper's spectral
   /// geodesic-consistency pruning; docs/symmetrize.md).
