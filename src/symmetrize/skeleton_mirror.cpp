@@ -87,6 +87,16 @@ void at_ratio(const SkeletonGraph& g, const std::vector<int>& chain, const std::
                       (1 - f) * frames[e].col(1) + f * frames[e1].col(1), sign);
 }
 
+// Mean of the best four fifths: the worst fifth (joints, parts the other side lacks) does not
+// count. Infinity for none.
+double trimmed_mean(std::vector<double>& d) {
+  if (d.empty()) return std::numeric_limits<double>::infinity();
+  const auto cut = d.begin() + static_cast<long>(0.8 * static_cast<double>(d.size()));
+  std::nth_element(d.begin(), cut, d.end());
+  return std::accumulate(d.begin(), cut, 0.0) /
+         static_cast<double>(std::max<long>(1, cut - d.begin()));
+}
+
 }  // namespace
 
 SkeletonMirror::SkeletonMirror(const SkeletonGraph& g, const SkeletonCorrespondence& c, const BoneSet& bones)
@@ -271,29 +281,39 @@ SkeletonMirror::Local SkeletonMirror::local(const Vec3& x, int bone) const {
   const bool side_a = role == NodeRole::SideA;
   const std::vector<double>& s_a = arclength_a_[chain];
   const std::vector<double>& s_b = arclength_b_[chain];
+  const double shift = static_cast<std::size_t>(chain) < shift_.size()
+                           ? shift_[static_cast<std::size_t>(chain)]
+                           : 0.0;
+  const double r_image = shift == 0.0 ? r
+                         : side_a     ? 1.0 - (1.0 - r) * (1.0 - shift)
+                                      : 1.0 - (1.0 - r) / (1.0 - shift);
   at_ratio(g, side_a ? ch.a : ch.b, side_a ? s_a : s_b, side_a ? frames_a_[chain] : frames_b_[chain], r,
            side_a ? 1.0 : -1.0, L.origin, L.frame);
-  at_ratio(g, side_a ? ch.b : ch.a, side_a ? s_b : s_a, side_a ? frames_b_[chain] : frames_a_[chain], r,
-           side_a ? -1.0 : 1.0, L.image_origin, L.image_frame);
+  at_ratio(g, side_a ? ch.b : ch.a, side_a ? s_b : s_a,
+           side_a ? frames_b_[chain] : frames_a_[chain], r_image, side_a ? -1.0 : 1.0,
+           L.image_origin, L.image_frame);
   L.ok = true;
   const double twist = static_cast<std::size_t>(chain) < twist_.size() ? twist_[static_cast<std::size_t>(chain)] : 0.0;
   apply_twist(L, side_a, twist);
   return L;
 }
 
-int SkeletonMirror::refine_chain_twists(const MatX3d& V, const std::vector<int>& vertex_bone, int steps,
-                                        double min_gain, int threads) {
+int SkeletonMirror::refine_chains(const MatX3d& V, const std::vector<int>& vertex_bone, int steps,
+                                  double min_gain, int shift_steps, double max_shift, int threads) {
   const SkeletonCorrespondence& c = *c_;
   const std::size_t nc = c.chains.size();
   twist_.assign(nc, 0.0);
-  if (steps < 2 || static_cast<std::size_t>(V.rows()) != vertex_bone.size()) return 0;
+  shift_.assign(nc, 0.0);
+  const bool shifts = shift_steps >= 1 && max_shift > 0.0;
+  if ((steps < 2 && !shifts) || static_cast<std::size_t>(V.rows()) != vertex_bone.size()) return 0;
   std::vector<std::vector<int>> on_a(nc), on_b(nc);
   for (int v = 0; v < static_cast<int>(V.rows()); ++v) {
     const SideChain sc = side_chain(c, *bones_, vertex_bone[static_cast<std::size_t>(v)]);
     if (sc.chain < 0) continue;
     (sc.role == NodeRole::SideA ? on_a : on_b)[static_cast<std::size_t>(sc.chain)].push_back(v);
   }
-  // Chains are independent: a chain's search sets and reads only its own twist_ entry.
+  // Chains are independent: a chain's search sets and reads only its own twist_ and shift_
+  // entries.
   detail::parallel_for(nc, threads, [&](std::size_t ch) {
     if (on_a[ch].size() < 50 || on_b[ch].size() < 50) return;
     const detail::PointTree tree(V, on_b[ch]);
@@ -319,22 +339,48 @@ int SkeletonMirror::refine_chain_twists(const MatX3d& V, const std::vector<int>&
         const Vec3 image = image_of(L, V.row(sample[i]).transpose());
         d.push_back((V.row(tree.nearest(image)).transpose() - image).norm());
       }
-      if (d.empty()) return std::numeric_limits<double>::infinity();
-      // Trimmed mean: the worst fifth (joints, parts the other side lacks) does not count.
-      const auto cut = d.begin() + static_cast<long>(0.8 * static_cast<double>(d.size()));
-      std::nth_element(d.begin(), cut, d.end());
-      return std::accumulate(d.begin(), cut, 0.0) / static_cast<double>(std::max<long>(1, cut - d.begin()));
+      return trimmed_mean(d);
     };
-    const double base = cost(0.0);
-    double best = base, best_angle = 0.0;
-    for (int k = 1; k < steps; ++k) {
-      const double angle = 2.0 * kPi * k / steps;
-      const double c_k = cost(angle);
-      if (c_k < best) best = c_k, best_angle = angle;
+    if (steps >= 2) {
+      const double base = cost(0.0);
+      double best = base, best_angle = 0.0;
+      for (int k = 1; k < steps; ++k) {
+        const double angle = 2.0 * kPi * k / steps;
+        const double c_k = cost(angle);
+        if (c_k < best) best = c_k, best_angle = angle;
+      }
+      twist_[ch] = best < (1.0 - min_gain) * base ? best_angle : 0.0;
     }
-    twist_[ch] = best < (1.0 - min_gain) * base ? best_angle : 0.0;
+    if (!shifts) return;
+    // Then the image's place along the chain, with that twist: each sample's frames at the
+    // shifted ratio. The two chains' inner ends are where the skeleton forks, which need not
+    // be where the limbs start (TOSCA victoria1's legs fork off-centre: B's thigh mapped 5–7%
+    // of the leg farther out on A than the ground truth).
+    auto shifted_cost = [&](double shift) {
+      shift_[ch] = shift;
+      std::vector<double> d;
+      d.reserve(sample.size());
+      for (const int v : sample) {
+        const Local L = local(V.row(v).transpose(), vertex_bone[static_cast<std::size_t>(v)]);
+        if (!L.ok) continue;
+        const Vec3 image = image_of(L, V.row(v).transpose());
+        d.push_back((V.row(tree.nearest(image)).transpose() - image).norm());
+      }
+      return trimmed_mean(d);
+    };
+    const double base_shift = shifted_cost(0.0);
+    double best_shift_cost = base_shift, best_shift = 0.0;
+    for (int k = -shift_steps; k <= shift_steps; ++k) {
+      if (k == 0) continue;
+      const double shift = max_shift * k / shift_steps;
+      const double c_k = shifted_cost(shift);
+      if (c_k < best_shift_cost) best_shift_cost = c_k, best_shift = shift;
+    }
+    shift_[ch] = best_shift;
   });
-  return static_cast<int>(std::count_if(twist_.begin(), twist_.end(), [](double t) { return t != 0.0; }));
+  int changed = 0;
+  for (std::size_t ch = 0; ch < nc; ++ch) changed += twist_[ch] != 0.0 || shift_[ch] != 0.0;
+  return changed;
 }
 
 bool SkeletonMirror::reflect_across_body(const Vec3& x, int bone, Vec3& image, Eigen::Matrix3d* linear) const {

@@ -625,10 +625,12 @@ SymmetrizeResult symmetrize(const SurfaceMesh& mesh, const SkeletonGraph& skelet
   Stopwatch total, clock;
   detail::check_symmetrize_inputs(mesh, skeleton, "symmetrize");
   if (opt.neighbours < 1 || opt.thickness_bins < 1 || opt.bone_tolerance < 0 ||
-      opt.pairing_rounds < 1 || opt.wide_pairing_rounds < 0 || opt.augmenting_path_pairs < 0)
+      opt.pairing_rounds < 1 || opt.wide_pairing_rounds < 0 || opt.augmenting_path_pairs < 0 ||
+      opt.chain_shift_steps < 0 || !(opt.chain_shift_max >= 0 && opt.chain_shift_max < 0.5))
     throw InvalidInput(
         "symmetrize: neighbours, thickness_bins and pairing_rounds must be >= 1, bone_tolerance, "
-        "wide_pairing_rounds and augmenting_path_pairs >= 0");
+        "wide_pairing_rounds, augmenting_path_pairs and chain_shift_steps >= 0, chain_shift_max in "
+        "[0, 0.5)");
   if (opt.remove_unused) {
     // Remove first, then average the trimmed shape (ids from here on are the trimmed ones).
     Stopwatch unused_clock;
@@ -791,9 +793,8 @@ SymmetrizeResult symmetrize(const SurfaceMesh& mesh, const SkeletonGraph& skelet
   // (side frames and twists; centre normals and offsets): with helper threads they run side by
   // side, which fills the gaps each leaves (a few bins, a few chains of unequal size).
   auto twists = [&] {
-    if (opt.chain_twist_steps > 1)
-      mirror.refine_chain_twists(VS, w.heaviest, opt.chain_twist_steps, opt.chain_twist_min_gain,
-                                 opt.threads);
+    mirror.refine_chains(VS, w.heaviest, opt.chain_twist_steps, opt.chain_twist_min_gain,
+                         opt.chain_shift_steps, opt.chain_shift_max, opt.threads);
   };
   std::future<void> twists_done;
   if (side_threads) twists_done = std::async(std::launch::async, twists);

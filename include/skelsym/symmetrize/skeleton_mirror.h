@@ -55,19 +55,26 @@ class SkeletonMirror {
   /// which is right for the tail's own vertices but not for the rump skinned to it.
   bool reflect_across_body(const Vec3& x, int bone, Vec3& image, Eigen::Matrix3d* linear = nullptr) const;
 
-  /// Refines, per matched chain, the twist of the side-B frames about the chain's axis: the
-  /// angle (of `steps` evenly spaced, then kept only if the trimmed mean distance from the
-  /// images of side A's vertices to side B's surface drops by more than `min_gain`) at which
-  /// A's vertices land on B's. Rotation-minimizing frames transported from two independently
-  /// posed limb roots can end up turned against each other (TOSCA victoria1's thighs: the
-  /// front of one mapped to the back of the other).
+  /// Refines, per matched chain, how side A's vertices map onto side B, on the surface: first
+  /// the twist of the side-B frames about the chain's axis (the angle, of `steps` evenly
+  /// spaced, at which the trimmed mean distance from the images of side A's vertices to side
+  /// B's surface is least, kept only if it is lower than without a twist by more than
+  /// `min_gain`). Rotation-minimizing frames transported from two independently posed limb
+  /// roots can end up turned against each other (TOSCA victoria1's thighs: the front of one
+  /// mapped to the back of the other). Then, with that twist, the shift of the image along
+  /// the chain (of 2 · `shift_steps` + 1 values in [−max_shift, max_shift], the one with the
+  /// least distance): arc-length ratio r on A maps to 1 − (1 − r)(1 − shift) on B, so the
+  /// tips stay matched and the inner ends move. The chains start where the skeleton forks,
+  /// which need not be where the two limbs start (TOSCA victoria1's legs fork off-centre).
   /// \param V #V by 3 the surface skinned to this mirror's skeleton
   /// \param vertex_bone #V the bone of each vertex (-1 = none)
+  /// \param steps twist angles (< 2: no twist search)
+  /// \param shift_steps, max_shift the shift search (0: none)
   /// \param threads chains searched in parallel (0 = all hardware threads); no effect on the
   ///        result
-  /// \return the number of chains whose twist changed
-  int refine_chain_twists(const MatX3d& V, const std::vector<int>& vertex_bone, int steps, double min_gain,
-                          int threads = 0);
+  /// \return the number of chains given a twist or a shift
+  int refine_chains(const MatX3d& V, const std::vector<int>& vertex_bone, int steps,
+                    double min_gain, int shift_steps = 0, double max_shift = 0.0, int threads = 0);
 
   /// Local mirror-plane normal at each backbone node (in backbone order).
   [[nodiscard]] const std::vector<Vec3>& backbone_normals() const { return plane_normal_; }
@@ -98,6 +105,7 @@ class SkeletonMirror {
   std::vector<std::vector<Eigen::Matrix3d>> frames_a_, frames_b_;  // per chain, per chain node
   std::vector<std::vector<double>> arclength_a_, arclength_b_;     // per chain, cumulative
   std::vector<double> twist_;                                      // per chain, radians (B's frames)
+  std::vector<double> shift_;  // per chain: A's ratio r maps to B's 1 − (1 − r)(1 − shift)
 };
 
 }  // namespace skelsym

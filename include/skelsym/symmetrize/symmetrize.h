@@ -118,6 +118,13 @@ struct SymmetrizeOptions {
   /// docs/symmetrize.md).
   int chain_twist_steps = 36;
   double chain_twist_min_gain = 0.2;
+  /// Then, per matched chain, search the shift of the image's place along the chain among
+  /// 2 · this + 1 values in [−chain_shift_max, chain_shift_max] (fractions of the chain; the
+  /// tips stay matched), kept where side A's mirrored vertices land closest to side B's
+  /// surface (0 = off). On TOSCA (ground-truth mirror pairs within 0.05): michael0 91.8 →
+  /// 95.5%, victoria1 80.3 → 83.2%, david1 69.6 → 75.0% (docs/symmetrize.md).
+  int chain_shift_steps = 12;
+  double chain_shift_max = 0.15;
   LaplacianOptions laplacian;  ///< w_L = 0.6
   /// Rounds of local smoothing where faces came out flipped (0 = leave them).
   int untangle_rounds = 10;
