@@ -32,15 +32,16 @@ SymmetryMapScore tosca_score(const std::string& shape, double* violation) {
 }  // namespace
 
 TEST_CASE("TOSCA: the symmetric map against ground-truth mirror pairs", "[symmetrize][tosca][slow]") {
-  // Measured (docs/benchmarks.md, 2026-12-14): ≥ 90% within 0.05 on 11 of the 13 shapes
-  // (david0 96.2%, michael0 91.8%, victoria0 96.1%, cat0 98.3%, cat1 93.8%, dog0 97.2%,
-  // centaur0 95.9%, horse0 94.6%, horse5 93.2%, wolf1 90.2%, wolf0 90.7%); short of the
-  // issue's 90%: david1 70.0%, victoria1 80.2%. This asserts the 90% where it holds, the
-  // others at what they reach, and a near-involution.
+  // Measured (docs/benchmarks.md, 2026-12-15): ≥ 90% within 0.05 on 11 of the 13 shapes
+  // (david0 96.7%, michael0 95.5%, victoria0 96.7%, cat0 98.4%, cat1 94.3%, dog0 97.7%,
+  // centaur0 96.2%, horse0 94.8%, horse5 93.9%, wolf1 90.8%, wolf0 90.7%); short of the
+  // issue's 90%: david1 75.0%, victoria1 83.2% (70.0% and 80.2% before the chain shifts).
+  // This asserts the 90% where it holds, the others a little below what they reach, and a
+  // near-involution.
   for (const auto& [shape, within] : std::vector<std::pair<std::string, double>>{
            {"david0", 0.9},   {"michael0", 0.9}, {"victoria0", 0.9}, {"cat0", 0.9},  {"cat1", 0.9},
            {"dog0", 0.9},     {"centaur0", 0.9}, {"horse0", 0.9},    {"horse5", 0.9}, {"wolf1", 0.9},
-           {"wolf0", 0.9},    {"david1", 0.6},   {"victoria1", 0.75}}) {
+           {"wolf0", 0.9},    {"david1", 0.73},  {"victoria1", 0.81}}) {
     double violation = 0;
     const SymmetryMapScore s = tosca_score(shape, &violation);
     WARN(shape << ": " << 100 * s.fraction_within << "% within 0.05, mean " << s.mean_error << ", involution violation "
