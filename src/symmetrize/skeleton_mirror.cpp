@@ -249,6 +249,20 @@ void SkeletonMirror::apply_twist(Local& L, bool side_a, double twist) {
   (side_a ? L.image_frame : L.frame) = (side_a ? L.image_frame : L.frame) * Rx;
 }
 
+// The image point and frame (untwisted) of a chain point at L.ratio, the image's place
+// shifted along the chain: ratio r on A is 1 − (1 − r)(1 − shift) on B, so the tips stay
+// matched and the map stays an involution.
+void SkeletonMirror::set_image(Local& L, double shift) const {
+  const MatchedChain& ch = c_->chains[static_cast<std::size_t>(L.chain)];
+  const double r = L.ratio;
+  const double r_image = shift == 0.0 ? r
+                         : L.side_a   ? 1.0 - (1.0 - r) * (1.0 - shift)
+                                      : 1.0 - (1.0 - r) / (1.0 - shift);
+  at_ratio(*g_, L.side_a ? ch.b : ch.a, L.side_a ? arclength_b_[L.chain] : arclength_a_[L.chain],
+           L.side_a ? frames_b_[L.chain] : frames_a_[L.chain], r_image, L.side_a ? -1.0 : 1.0,
+           L.image_origin, L.image_frame);
+}
+
 SkeletonMirror::Local SkeletonMirror::local(const Vec3& x, int bone) const {
   Local L;
   const SkeletonGraph& g = *g_;
@@ -279,19 +293,13 @@ SkeletonMirror::Local SkeletonMirror::local(const Vec3& x, int bone) const {
   const double r = (1 - best_f) * ratio(n0) + best_f * ratio(n1);
   const MatchedChain& ch = c.chains[chain];
   const bool side_a = role == NodeRole::SideA;
-  const std::vector<double>& s_a = arclength_a_[chain];
-  const std::vector<double>& s_b = arclength_b_[chain];
+  at_ratio(g, side_a ? ch.a : ch.b, side_a ? arclength_a_[chain] : arclength_b_[chain],
+           side_a ? frames_a_[chain] : frames_b_[chain], r, side_a ? 1.0 : -1.0, L.origin, L.frame);
+  L.chain = chain, L.ratio = r, L.side_a = side_a;
   const double shift = static_cast<std::size_t>(chain) < shift_.size()
                            ? shift_[static_cast<std::size_t>(chain)]
                            : 0.0;
-  const double r_image = shift == 0.0 ? r
-                         : side_a     ? 1.0 - (1.0 - r) * (1.0 - shift)
-                                      : 1.0 - (1.0 - r) / (1.0 - shift);
-  at_ratio(g, side_a ? ch.a : ch.b, side_a ? s_a : s_b, side_a ? frames_a_[chain] : frames_b_[chain], r,
-           side_a ? 1.0 : -1.0, L.origin, L.frame);
-  at_ratio(g, side_a ? ch.b : ch.a, side_a ? s_b : s_a,
-           side_a ? frames_b_[chain] : frames_a_[chain], r_image, side_a ? -1.0 : 1.0,
-           L.image_origin, L.image_frame);
+  set_image(L, shift);
   L.ok = true;
   const double twist = static_cast<std::size_t>(chain) < twist_.size() ? twist_[static_cast<std::size_t>(chain)] : 0.0;
   apply_twist(L, side_a, twist);
@@ -356,14 +364,15 @@ int SkeletonMirror::refine_chains(const MatX3d& V, const std::vector<int>& verte
     // shifted ratio. The two chains' inner ends are where the skeleton forks, which need not
     // be where the limbs start (TOSCA victoria1's legs fork off-centre: B's thigh mapped 5–7%
     // of the leg farther out on A than the ground truth).
+    // Only the image frame moves with the shift: the samples' own frames stay as found.
     auto shifted_cost = [&](double shift) {
-      shift_[ch] = shift;
       std::vector<double> d;
       d.reserve(sample.size());
-      for (const int v : sample) {
-        const Local L = local(V.row(v).transpose(), vertex_bone[static_cast<std::size_t>(v)]);
-        if (!L.ok) continue;
-        const Vec3 image = image_of(L, V.row(v).transpose());
+      for (std::size_t i = 0; i < sample.size(); ++i) {
+        Local L = untwisted[i];
+        set_image(L, shift);
+        apply_twist(L, true, twist_[ch]);
+        const Vec3 image = image_of(L, V.row(sample[i]).transpose());
         d.push_back((V.row(tree.nearest(image)).transpose() - image).norm());
       }
       return trimmed_mean(d);

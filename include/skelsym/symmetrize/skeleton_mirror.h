@@ -84,8 +84,12 @@ class SkeletonMirror {
     Vec3 origin, image_origin;
     Eigen::Matrix3d frame, image_frame;  // columns d, u, w
     bool ok = false;
+    int chain = -1;      // a side bone's matched chain (-1: a centre bone)
+    double ratio = 0.0;  // the point's arc-length ratio on it
+    bool side_a = true;
   };
   [[nodiscard]] Local local(const Vec3& x, int bone) const;
+  void set_image(Local& L, double shift) const;
   static void apply_twist(Local& L, bool side_a, double twist);
   /// x's image through L (and, if asked, the linear part of that map).
   [[nodiscard]] static Vec3 image_of(const Local& L, const Vec3& x,
