@@ -360,11 +360,10 @@ int SkeletonMirror::refine_chains(const MatX3d& V, const std::vector<int>& verte
       twist_[ch] = best < (1.0 - min_gain) * base ? best_angle : 0.0;
     }
     if (!shifts) return;
-    // Then the image's place along the chain, with that twist: each sample's frames at the
-    // shifted ratio. The two chains' inner ends are where the skeleton forks, which need not
-    // be where the limbs start (TOSCA victoria1's legs fork off-centre: B's thigh mapped 5–7%
-    // of the leg farther out on A than the ground truth).
-    // Only the image frame moves with the shift: the samples' own frames stay as found.
+    // Then the image's place along the chain, with that twist. The two chains' inner ends are
+    // where the skeleton forks, which need not be where the limbs start (TOSCA victoria1's
+    // legs fork off-centre: B's thigh mapped 5–7% of the leg farther out on A than the ground
+    // truth). Only the image frame moves with the shift; the samples' own frames stay.
     auto shifted_cost = [&](double shift) {
       std::vector<double> d;
       d.reserve(sample.size());
