@@ -338,23 +338,28 @@ int SkeletonMirror::refine_chains(const MatX3d& V, const std::vector<int>& verte
       sample.push_back(v);
       untwisted.push_back(L);
     }
-    auto cost = [&](double angle) {
+    // How far side A's sampled vertices land from side B's surface (trimmed mean) once
+    // `adjust` has set each sample's image frame.
+    auto surface_fit = [&](auto&& adjust) {
       std::vector<double> d;
       d.reserve(sample.size());
       for (std::size_t i = 0; i < sample.size(); ++i) {
         Local L = untwisted[i];
-        apply_twist(L, true, angle);
+        adjust(L);
         const Vec3 image = image_of(L, V.row(sample[i]).transpose());
         d.push_back((V.row(tree.nearest(image)).transpose() - image).norm());
       }
       return trimmed_mean(d);
     };
     if (steps >= 2) {
-      const double base = cost(0.0);
+      auto twisted = [&](double angle) {
+        return surface_fit([&](Local& L) { apply_twist(L, true, angle); });
+      };
+      const double base = twisted(0.0);
       double best = base, best_angle = 0.0;
       for (int k = 1; k < steps; ++k) {
         const double angle = 2.0 * kPi * k / steps;
-        const double c_k = cost(angle);
+        const double c_k = twisted(angle);
         if (c_k < best) best = c_k, best_angle = angle;
       }
       twist_[ch] = best < (1.0 - min_gain) * base ? best_angle : 0.0;
@@ -364,24 +369,17 @@ int SkeletonMirror::refine_chains(const MatX3d& V, const std::vector<int>& verte
     // where the skeleton forks, which need not be where the limbs start (TOSCA victoria1's
     // legs fork off-centre: B's thigh mapped 5–7% of the leg farther out on A than the ground
     // truth). Only the image frame moves with the shift; the samples' own frames stay.
-    auto shifted_cost = [&](double shift) {
-      std::vector<double> d;
-      d.reserve(sample.size());
-      for (std::size_t i = 0; i < sample.size(); ++i) {
-        Local L = untwisted[i];
+    auto shifted = [&](double shift) {
+      return surface_fit([&](Local& L) {
         set_image(L, shift);
         apply_twist(L, true, twist_[ch]);
-        const Vec3 image = image_of(L, V.row(sample[i]).transpose());
-        d.push_back((V.row(tree.nearest(image)).transpose() - image).norm());
-      }
-      return trimmed_mean(d);
+      });
     };
-    const double base_shift = shifted_cost(0.0);
-    double best_shift_cost = base_shift, best_shift = 0.0;
+    double best_shift_cost = shifted(0.0), best_shift = 0.0;
     for (int k = -shift_steps; k <= shift_steps; ++k) {
       if (k == 0) continue;
       const double shift = max_shift * k / shift_steps;
-      const double c_k = shifted_cost(shift);
+      const double c_k = shifted(shift);
       if (c_k < best_shift_cost) best_shift_cost = c_k, best_shift = shift;
     }
     shift_[ch] = best_shift;

@@ -380,10 +380,10 @@ void greedy_matching(const std::vector<PairCandidate>& cand, std::vector<char>& 
 // Two maps come out. The constructor runs `opt.pairing_rounds` rounds among the K nearest and
 // gives the left-overs their best one-way candidate (`local()`): the averaging targets use
 // it, since a vertex's nearest image is where its partner's surface is. `complete()` goes on
-// with `opt.wide_pairing_rounds` rounds of 2K, 4K, … neighbours among the left-overs, so that
-// where the two sides are sampled differently (CGAL man, KIDS) the reported map still pairs
-// nearly every vertex (measured: docs/symmetrize.md). Nothing but the report needs that
-// map, so it can be completed while the deformation runs.
+// with `opt.wide_pairing_rounds` rounds of 2K, 4K, … neighbours among the left-overs and then
+// augmenting paths (`augment()`), so that where the two sides are sampled differently (CGAL
+// man, KIDS) the reported map still pairs nearly every vertex (measured: docs/symmetrize.md).
+// Nothing but the report needs that map, so it can be completed while the deformation runs.
 class MirrorPairing {
  public:
   MirrorPairing(const MatX3d& VS, const MatX3d& NS, const MatX3d& VR, const MatX3d& NR,
@@ -789,22 +789,23 @@ SymmetrizeResult symmetrize(const SurfaceMesh& mesh, const SkeletonGraph& skelet
   clock.restart();
   const SkeletonGraph& S1 = r.skeleton.skeleton;
   SkeletonMirror mirror(S1, c, r.bones);
-  // The limb chains' twists and the torso's planes read and set disjoint parts of the mirror
-  // (side frames and twists; centre normals and offsets): with helper threads they run side by
-  // side, which fills the gaps each leaves (a few bins, a few chains of unequal size).
-  auto twists = [&] {
+  // The limb chains' twists and shifts and the torso's planes read and set disjoint parts of
+  // the mirror (side frames, twists and shifts; centre normals and offsets): with helper
+  // threads they run side by side, which fills the gaps each leaves (a few bins, a few chains
+  // of unequal size).
+  auto chain_fits = [&] {
     mirror.refine_chains(VS, w.heaviest, opt.chain_twist_steps, opt.chain_twist_min_gain,
                          opt.chain_shift_steps, opt.chain_shift_max, opt.threads);
   };
-  std::future<void> twists_done;
-  if (side_threads) twists_done = std::async(std::launch::async, twists);
+  std::future<void> chains_done;
+  if (side_threads) chains_done = std::async(std::launch::async, chain_fits);
   if (opt.centre_plane_rounds > 0)
     mirror.refine_centre_planes(VS, w.heaviest, opt.centre_plane_bins, opt.centre_plane_rounds, opt.centre_plane_max_turn_deg,
                                 opt.centre_plane_root_fraction, opt.centre_plane_max_vertices, opt.threads);
-  if (twists_done.valid())
-    twists_done.get();
+  if (chains_done.valid())
+    chains_done.get();
   else
-    twists();
+    chain_fits();
   const MatX3d NS = vertex_normals(VS, F);
   MatX3d VR(nv, 3), NR(nv, 3);
   std::vector<char> has_mirror(nv, 0);
