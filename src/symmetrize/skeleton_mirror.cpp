@@ -97,6 +97,76 @@ double trimmed_mean(std::vector<double>& d) {
          static_cast<double>(std::max<long>(1, cut - d.begin()));
 }
 
+// A centre vertex in a mirror-plane fit: its point on its bone, and the node there.
+struct PlaneMember {
+  int v;
+  Vec3 origin;
+  int node;
+};
+struct PlaneFit {
+  Vec3 normal = Vec3::Zero();
+  double offset = 0, cost = 0;
+};
+
+// Iterative closest point for the reflection x ↦ x − 2 (w·(x − origin) − offset) w of the
+// members onto the rows of V in `tree`, with the worst third of the correspondences left out
+// (a body is only roughly symmetric), started from (w, offset): `rounds` at most, stopped
+// where the normal would turn farther than `max_turn_deg` from w. Returns the plane with the
+// smallest trimmed sum of squared residuals seen.
+PlaneFit fit_mirror_plane(const MatX3d& V, const std::vector<PlaneMember>& M,
+                          const detail::PointTree& tree, Vec3 w, double offset, int rounds,
+                          double max_turn_deg) {
+  const Vec3 w0 = w;
+  double best_cost = std::numeric_limits<double>::infinity(), best_offset = 0;
+  Vec3 best_w = w;
+  // The previous round's partners and kept correspondences, in order: when a round finds
+  // the same ones, the plane it fits is the one it started from (the same sums in the same
+  // order), so every later round would repeat it and the loop stops there.
+  std::vector<int> last_partner, partner_id(M.size());
+  std::vector<std::size_t> last_kept;
+  for (int round = 0; round < rounds; ++round) {
+    std::vector<std::pair<double, std::size_t>> residual;
+    for (std::size_t i = 0; i < M.size(); ++i) {
+      const Vec3 x = V.row(M[i].v).transpose();
+      const Vec3 image = x - 2.0 * (w.dot(x - M[i].origin) - offset) * w;
+      partner_id[i] = tree.nearest(image);
+      residual.push_back({(image - V.row(partner_id[i]).transpose()).squaredNorm(), i});
+    }
+    std::sort(residual.begin(), residual.end());
+    const std::size_t keep = std::max<std::size_t>(10, 2 * residual.size() / 3);
+    std::vector<std::size_t> kept(std::min(keep, residual.size()));
+    for (std::size_t r = 0; r < kept.size(); ++r) kept[r] = residual[r].second;
+    // Keep the plane with the smallest trimmed residual seen (ICP on a discrete surface
+    // can creep past the optimum).
+    double cost = 0;
+    for (std::size_t r = 0; r < keep; ++r) cost += residual[r].first;
+    if (cost < best_cost) best_cost = cost, best_w = w, best_offset = offset;
+    if (partner_id == last_partner && kept == last_kept) break;
+    last_partner = partner_id, last_kept = std::move(kept);
+    Eigen::Matrix3d C = Eigen::Matrix3d::Zero();
+    for (std::size_t r = 0; r < keep; ++r) {
+      const std::size_t i = residual[r].second;
+      const Vec3 d = (V.row(M[i].v) - V.row(partner_id[i])).transpose();
+      C += d * d.transpose();
+    }
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(C);
+    Vec3 w_new = eig.eigenvectors().col(2).normalized();
+    if (w_new.dot(w) < 0) w_new = -w_new;
+    // A refinement, not a new symmetry: a near-cylindrical torso (a quadruped's) would let
+    // the plane drift round its axis, away from the one the limbs indicate.
+    if (w_new.dot(w0) < std::cos(max_turn_deg * kPi / 180.0)) break;
+    double o = 0;
+    for (std::size_t r = 0; r < keep; ++r) {
+      const std::size_t i = residual[r].second;
+      o += w_new.dot(0.5 * (V.row(M[i].v) + V.row(partner_id[i])).transpose() - M[i].origin);
+    }
+    w = w_new, offset = o / static_cast<double>(keep);
+  }
+  PlaneFit fit;
+  fit.normal = best_w, fit.offset = best_offset, fit.cost = best_cost;
+  return fit;
+}
+
 }  // namespace
 
 SkeletonMirror::SkeletonMirror(const SkeletonGraph& g, const SkeletonCorrespondence& c, const BoneSet& bones)
@@ -481,6 +551,120 @@ void SkeletonMirror::planes_from_limb_roots(const MatX3d& V, const std::vector<i
   }
 }
 
+int SkeletonMirror::refine_end_planes(const MatX3d& V, const std::vector<int>& vertex_bone,
+                                      int steps, double min_gain, double near_best,
+                                      int max_vertices, int threads) {
+  const SkeletonCorrespondence& c = *c_;
+  const std::vector<int>& P = c.backbone;
+  if (steps < 2 || body_first_ < 0 || body_last_ < 0 || P.size() < 2) return 0;
+  const SkeletonGraph& g = *g_;
+  const int nn = g.num_nodes();
+  int turned = 0;
+  for (const bool front : {true, false}) {
+    const int join = P[static_cast<std::size_t>(front ? body_first_ : body_last_)];
+    const int end = front ? P.front() : P.back();
+    if (join == end || node_normal_[join].norm() < 1e-12) continue;
+    const double s_join = node_backbone_s_[join];
+    const double margin = g.radius.size() == nn ? g.radius[join] : 0.0;
+    auto beyond = [&](int n, double by) {
+      const double s = node_backbone_s_[n];
+      return s >= 0 && (front ? s < s_join - by : s > s_join + by);
+    };
+    // The end's vertices: skinned to centre bones, at nodes more than a join radius beyond it.
+    std::vector<int> ids;
+    std::vector<Vec3> origin;
+    for (int v = 0; v < static_cast<int>(V.rows()); ++v) {
+      const int b = vertex_bone[static_cast<std::size_t>(v)];
+      if (b < 0) continue;
+      const Bone& bone = bones_->bones[static_cast<std::size_t>(b)];
+      if (c.role[bone_probe_node(bone)] != NodeRole::Centre) continue;
+      const BonePoint bp = closest_on_bone(g, bone, V.row(v).transpose());
+      if (!beyond(bone.nodes[static_cast<std::size_t>(bp.segment)], margin)) continue;
+      ids.push_back(v);
+      origin.push_back(bp.point);
+    }
+    if (ids.size() < 50) continue;
+    const Vec3 t = (pos(g, end) - pos(g, join)).normalized();
+    Vec3 w0 = node_normal_[join] - node_normal_[join].dot(t) * t;
+    if (!t.allFinite() || w0.norm() < 1e-6) continue;
+    w0.normalize();
+    const detail::PointTree tree(V, ids);
+    // Scored on at most `max_vertices` of them, evenly spaced (all stay possible partners).
+    std::vector<std::size_t> scored;
+    const std::size_t cap = max_vertices > 0 ? static_cast<std::size_t>(max_vertices) : ids.size();
+    for (std::size_t q = 0; q < std::min(cap, ids.size()); ++q)
+      scored.push_back(q * ids.size() / std::min(cap, ids.size()));
+    // How well a mirror fits the end: the trimmed mean squared distance from its vertices'
+    // images to its own vertices (the best 80%). `image(i, x)` is the image of vertex ids[i].
+    auto fit = [&](const auto& image) {
+      std::vector<double> d2(scored.size());
+      for (std::size_t q = 0; q < scored.size(); ++q) {
+        const std::size_t i = scored[q];
+        const Vec3 y = image(i, Vec3(V.row(ids[i]).transpose()));
+        d2[q] = (V.row(tree.nearest(y)).transpose() - y).squaredNorm();
+      }
+      const std::size_t keep = std::max<std::size_t>(1, 8 * d2.size() / 10);
+      std::nth_element(d2.begin(), d2.begin() + static_cast<std::ptrdiff_t>(keep - 1), d2.end());
+      double sum = 0;
+      for (std::size_t i = 0; i < keep; ++i) sum += d2[i];
+      return sum / static_cast<double>(keep);
+    };
+    auto across = [&](const Vec3& w, double offset) {
+      return [&origin, w, offset](std::size_t i, const Vec3& x) -> Vec3 {
+        return x - 2.0 * (w.dot(x - origin[i]) - offset) * w;
+      };
+    };
+    const double current = fit([&](std::size_t i, const Vec3& x) {
+      Vec3 y;
+      return reflect(x, vertex_bone[static_cast<std::size_t>(ids[i])], y) ? y : x;
+    });
+    // Planes through the end's skeleton (offset 0 from each vertex's bone point), their
+    // normals turned about the axis over half a turn (a plane and its flip are one).
+    std::vector<double> cost(static_cast<std::size_t>(steps));
+    const Vec3 u0 = t.cross(w0);
+    auto normal_at = [&](int k) {
+      const double a = kPi * k / steps;
+      return Vec3(std::cos(a) * w0 + std::sin(a) * u0);
+    };
+    // Each plane's score is computed alone (the tree is only read): in parallel.
+    detail::parallel_for(cost.size(), threads, [&](std::size_t k) {
+      cost[k] = fit(across(normal_at(static_cast<int>(k)), 0.0));
+    });
+    // A tube (a tail, a neck; generated figures' heads) fits every plane through its axis
+    // about equally, and which one it takes decides only how the map turns it about its axis:
+    // of the planes within `near_best` of the best fit, the one least turned from the torso's
+    // is taken. A head with a face has one clear minimum.
+    const double lowest = *std::min_element(cost.begin(), cost.end());
+    int chosen = 0;
+    for (int k = 0; k < steps; ++k) {
+      const auto turn = [&](int q) { return std::min(q, steps - q); };
+      if (cost[static_cast<std::size_t>(k)] <= (1.0 + near_best) * lowest &&
+          (cost[static_cast<std::size_t>(chosen)] > (1.0 + near_best) * lowest ||
+           turn(k) < turn(chosen)))
+        chosen = k;
+    }
+    const double best = cost[static_cast<std::size_t>(chosen)];
+    const Vec3 best_w = normal_at(chosen);
+    const double best_offset = 0.0;
+    if (!(best < (1.0 - min_gain) * current)) continue;
+    ++turned;
+    // Nodes beyond the end's vertices take the new plane; those between them and the join
+    // blend it with their own, so that the neck does not fold where the two meet.
+    for (int n = 0; n < nn; ++n) {
+      if (c.role[n] != NodeRole::Centre || !beyond(n, 0.0) || node_normal_[n].norm() < 1e-12)
+        continue;
+      const double depth = std::abs(node_backbone_s_[n] - s_join);
+      const double f = margin > 0 ? std::min(1.0, depth / margin) : 1.0;
+      const Vec3 own = node_normal_[n].dot(best_w) < 0 ? Vec3(-node_normal_[n]) : node_normal_[n];
+      const double own_offset =
+          node_normal_[n].dot(best_w) < 0 ? -node_offset_[n] : node_offset_[n];
+      node_normal_[n] = ((1 - f) * own + f * best_w).normalized();
+      node_offset_[n] = (1 - f) * own_offset + f * best_offset;
+    }
+  }
+  return turned;
+}
+
 void SkeletonMirror::refine_centre_planes(const MatX3d& V, const std::vector<int>& vertex_bone, int bins, int rounds,
                                           double max_turn_deg, double root_fraction, int max_bin_vertices,
                                           int threads) {
@@ -488,8 +672,7 @@ void SkeletonMirror::refine_centre_planes(const MatX3d& V, const std::vector<int
   const SkeletonGraph& g = *g_;
   const SkeletonCorrespondence& c = *c_;
   // Centre vertices: their point on the bone, the node there and its backbone bin.
-  struct Member { int v; Vec3 origin; int node; };
-  std::vector<std::vector<Member>> members(static_cast<std::size_t>(bins));
+  std::vector<std::vector<PlaneMember>> members(static_cast<std::size_t>(bins));
   std::vector<int> ids;
   for (int v = 0; v < static_cast<int>(V.rows()); ++v) {
     const int b = vertex_bone[static_cast<std::size_t>(v)];
@@ -512,7 +695,7 @@ void SkeletonMirror::refine_centre_planes(const MatX3d& V, const std::vector<int
   if (max_bin_vertices > 0)
     for (auto& M : members)
       if (static_cast<int>(M.size()) > max_bin_vertices) {
-        std::vector<Member> kept;
+        std::vector<PlaneMember> kept;
         kept.reserve(static_cast<std::size_t>(max_bin_vertices));
         for (int i = 0; i < max_bin_vertices; ++i)
           kept.push_back(M[static_cast<std::size_t>(static_cast<long>(i) * static_cast<long>(M.size()) / max_bin_vertices)]);
@@ -529,61 +712,15 @@ void SkeletonMirror::refine_centre_planes(const MatX3d& V, const std::vector<int
     if (M.size() < 30) return fit;
     Vec3 w = Vec3::Zero();
     double s_sum = 0;
-    for (const Member& m : M) {
+    for (const PlaneMember& m : M) {
       const Vec3 n = normals[m.node];
       w += n.dot(normals[M.front().node]) < 0 ? -n : n;
       s_sum += node_backbone_s_[m.node];
     }
     if (w.norm() < 1e-12) return fit;
     w.normalize();
-    const Vec3 w0 = w;
-    double offset = 0;
-    double best_cost = std::numeric_limits<double>::infinity(), best_offset = 0;
-    Vec3 best_w = w;
-    // The previous round's partners and kept correspondences, in order: when a round finds
-    // the same ones, the plane it fits is the one it started from (the same sums in the same
-    // order), so every later round would repeat it and the loop stops there.
-    std::vector<int> last_partner, partner_id(M.size());
-    std::vector<std::size_t> last_kept;
-    for (int round = 0; round < rounds; ++round) {
-      std::vector<std::pair<double, std::size_t>> residual;
-      for (std::size_t i = 0; i < M.size(); ++i) {
-        const Vec3 x = V.row(M[i].v).transpose();
-        const Vec3 image = x - 2.0 * (w.dot(x - M[i].origin) - offset) * w;
-        partner_id[i] = tree.nearest(image);
-        residual.push_back({(image - V.row(partner_id[i]).transpose()).squaredNorm(), i});
-      }
-      std::sort(residual.begin(), residual.end());
-      const std::size_t keep = std::max<std::size_t>(10, 2 * residual.size() / 3);
-      std::vector<std::size_t> kept(std::min(keep, residual.size()));
-      for (std::size_t r = 0; r < kept.size(); ++r) kept[r] = residual[r].second;
-      // Keep the plane with the smallest trimmed residual seen (ICP on a discrete surface
-      // can creep past the optimum).
-      double cost = 0;
-      for (std::size_t r = 0; r < keep; ++r) cost += residual[r].first;
-      if (cost < best_cost) best_cost = cost, best_w = w, best_offset = offset;
-      if (partner_id == last_partner && kept == last_kept) break;
-      last_partner = partner_id, last_kept = std::move(kept);
-      Eigen::Matrix3d C = Eigen::Matrix3d::Zero();
-      for (std::size_t r = 0; r < keep; ++r) {
-        const std::size_t i = residual[r].second;
-        const Vec3 d = (V.row(M[i].v) - V.row(partner_id[i])).transpose();
-        C += d * d.transpose();
-      }
-      const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(C);
-      Vec3 w_new = eig.eigenvectors().col(2).normalized();
-      if (w_new.dot(w) < 0) w_new = -w_new;
-      // A refinement, not a new symmetry: a near-cylindrical torso (a quadruped's) would let
-      // the plane drift round its axis, away from the one the limbs indicate.
-      if (w_new.dot(w0) < std::cos(max_turn_deg * kPi / 180.0)) break;
-      double o = 0;
-      for (std::size_t r = 0; r < keep; ++r) {
-        const std::size_t i = residual[r].second;
-        o += w_new.dot(0.5 * (V.row(M[i].v) + V.row(partner_id[i])).transpose() - M[i].origin);
-      }
-      w = w_new, offset = o / static_cast<double>(keep);
-    }
-    fit.normal = best_w, fit.offset = best_offset, fit.cost = best_cost, fit.valid = true;
+    const PlaneFit icp = fit_mirror_plane(V, M, tree, w, 0.0, rounds, max_turn_deg);
+    fit.normal = icp.normal, fit.offset = icp.offset, fit.cost = icp.cost, fit.valid = true;
     fit.s = s_sum / static_cast<double>(M.size());
     return fit;
   };

@@ -802,6 +802,10 @@ SymmetrizeResult symmetrize(const SurfaceMesh& mesh, const SkeletonGraph& skelet
   if (opt.centre_plane_rounds > 0)
     mirror.refine_centre_planes(VS, w.heaviest, opt.centre_plane_bins, opt.centre_plane_rounds, opt.centre_plane_max_turn_deg,
                                 opt.centre_plane_root_fraction, opt.centre_plane_max_vertices, opt.threads);
+  // After the torso planes, whose outermost bins it starts from.
+  if (opt.end_plane_steps > 1)
+    mirror.refine_end_planes(VS, w.heaviest, opt.end_plane_steps, opt.end_plane_min_gain,
+                             opt.end_plane_near_best, opt.centre_plane_max_vertices, opt.threads);
   if (chains_done.valid())
     chains_done.get();
   else

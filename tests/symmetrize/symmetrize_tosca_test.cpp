@@ -19,12 +19,13 @@ using namespace skelsym::test;
 
 namespace {
 
-SymmetryMapScore tosca_score(const std::string& shape, double* violation) {
+SymmetryMapScore tosca_score(const std::string& shape, double* violation,
+                             const SymmetrizeOptions& options = {}) {
   const std::string base = shared_data("meshes/tosca_5k/" + shape);
   const SurfaceMesh mesh = read_mesh(base + ".off");
   const SkeletonExtractionResult sk = extract_skeleton(mesh);
   const BackboneResult b = detect_backbone(sk.skeleton, BackboneOptions::recommended());
-  const SymmetrizeResult r = symmetrize(mesh, b.skeleton, b.path, b.pairs);
+  const SymmetrizeResult r = symmetrize(mesh, b.skeleton, b.path, b.pairs, options);
   *violation = r.involution_violation;
   return score_symmetric_map(r.mesh, r.symmetric_map, read_tosca_5k_pairs(base, mesh.num_vertices()));
 }
@@ -34,14 +35,25 @@ SymmetryMapScore tosca_score(const std::string& shape, double* violation) {
 TEST_CASE("TOSCA: the symmetric map against ground-truth mirror pairs", "[symmetrize][tosca][slow]") {
   // Measured (docs/benchmarks.md, 2026-12-15): ≥ 90% within 0.05 on 11 of the 13 shapes
   // (david0 96.7%, michael0 95.5%, victoria0 96.7%, cat0 98.4%, cat1 94.3%, dog0 97.7%,
-  // centaur0 96.2%, horse0 94.8%, horse5 93.9%, wolf1 90.8%, wolf0 90.7%); short of the
-  // issue's 90%: david1 75.0%, victoria1 83.2% (70.0% and 80.2% before the chain shifts).
+  // centaur0 96.2%, horse0 94.8%, horse5 93.9%, wolf1 90.8%, wolf0 91.3%); short of the
+  // issue's 90%: david1 81.5%, victoria1 83.2% (75.0% and 83.2% before the backbone's ends got
+  // planes of their own: david1's head is turned on its neck, and kept the torso's plane).
   // This asserts the 90% where it holds, the others a little below what they reach, and a
   // near-involution.
-  for (const auto& [shape, within] : std::vector<std::pair<std::string, double>>{
-           {"david0", 0.9},   {"michael0", 0.9}, {"victoria0", 0.9}, {"cat0", 0.9},  {"cat1", 0.9},
-           {"dog0", 0.9},     {"centaur0", 0.9}, {"horse0", 0.9},    {"horse5", 0.9}, {"wolf1", 0.9},
-           {"wolf0", 0.9},    {"david1", 0.73},  {"victoria1", 0.81}}) {
+  for (const auto& [shape, within] :
+       std::vector<std::pair<std::string, double>>{{"david0", 0.9},
+                                                   {"michael0", 0.9},
+                                                   {"victoria0", 0.9},
+                                                   {"cat0", 0.9},
+                                                   {"cat1", 0.9},
+                                                   {"dog0", 0.9},
+                                                   {"centaur0", 0.9},
+                                                   {"horse0", 0.9},
+                                                   {"horse5", 0.9},
+                                                   {"wolf1", 0.9},
+                                                   {"wolf0", 0.9},
+                                                   {"david1", 0.79},
+                                                   {"victoria1", 0.81}}) {
     double violation = 0;
     const SymmetryMapScore s = tosca_score(shape, &violation);
     WARN(shape << ": " << 100 * s.fraction_within << "% within 0.05, mean " << s.mean_error << ", involution violation "
@@ -49,6 +61,25 @@ TEST_CASE("TOSCA: the symmetric map against ground-truth mirror pairs", "[symmet
     CHECK(violation <= 0.05);
     CHECK(s.fraction_within >= within);
   }
+}
+
+TEST_CASE("TOSCA: a head turned on its neck gets a mirror plane of its own",
+          "[symmetrize][tosca]") {
+  // david1 looks about 45° to the side. The torso's planes are fitted per sixth of the
+  // backbone, and its head kept the last one: every head vertex was mirrored to the wrong
+  // side of the face (measured 75.0% within 0.05 without the end planes, 81.5% with them).
+  double violation = 0, violation_without = 0;
+  SymmetrizeOptions without;
+  without.end_plane_steps = 0;
+  const SymmetryMapScore with_ends = tosca_score("david1", &violation);
+  const SymmetryMapScore torso_only = tosca_score("david1", &violation_without, without);
+  CHECK(with_ends.fraction_within >= torso_only.fraction_within + 0.04);
+  CHECK(violation <= violation_without);
+  // A shape whose head faces forward keeps its planes: the searched ones fit it worse.
+  double v0 = 0, v1 = 0;
+  const SymmetryMapScore straight = tosca_score("victoria1", &v0);
+  const SymmetryMapScore straight_without = tosca_score("victoria1", &v1, without);
+  CHECK(straight.fraction_within == straight_without.fraction_within);
 }
 
 TEST_CASE("TOSCA evaluation, all shapes (report)", "[.tosca-eval]") {
@@ -76,7 +107,9 @@ TEST_CASE("KIDS: the symmetric map is a near-involution that agrees with the gro
   WARN("KIDS: " << 100 * s.fraction_within << "% within 0.05, involution violation " << 100 * r.involution_violation << "%");
   CHECK(involution_violation(r.symmetric_map) == Approx(r.involution_violation));
   CHECK(r.involution_violation <= 0.05);
-  CHECK(s.fraction_within >= 0.86);  // 86.7%; pairing implausible partners too gave 85.5%
+  // 88.3% (87.0% before the backbone's ends got planes of their own); pairing implausible
+  // partners too gave 85.5%.
+  CHECK(s.fraction_within >= 0.87);
   // The wide rounds and the augmenting paths complete the reported map only: the averaging's
   // targets, and so the output shape, are those of the local rounds.
   SymmetrizeOptions local;

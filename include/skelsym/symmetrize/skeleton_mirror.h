@@ -48,6 +48,28 @@ class SkeletonMirror {
                             double max_turn_deg, double root_fraction, int max_bin_vertices = 0,
                             int threads = 0);
 
+  /// Turns the mirror plane of each end of the backbone beyond the outermost limb joins (a
+  /// head on its neck, a tail) about that end's axis, to where it fits the end's own surface.
+  /// The torso planes are fitted per sixth of the backbone, and the last sixth is mostly
+  /// shoulders or hips: a head turned on its neck (TOSCA david1, by about 45°) kept the
+  /// torso's plane, and every head vertex was mirrored to the wrong side of the face. Of
+  /// `steps` planes through the end's skeleton, evenly spaced about the axis from the outermost
+  /// join to the end of P, each is scored by how close the images of the end's vertices land
+  /// to the end's own vertices (trimmed mean squared distance, the best 80% kept). A tube (a
+  /// tail, a neck) fits every plane through its axis about equally, so of the planes within
+  /// `near_best` of the best score the one least turned from the torso's is taken. It replaces
+  /// the current planes when its score is lower than theirs by more than `min_gain`; nodes
+  /// between the join and the end's vertices (one join radius) blend the two planes.
+  /// \param V #V by 3 the surface skinned to this mirror's skeleton
+  /// \param vertex_bone #V the bone of each vertex (-1 = none)
+  /// \param steps planes searched per end (< 2: none)
+  /// \param max_vertices an end is scored on at most this many of its vertices, evenly spaced
+  ///        (0 = all); every vertex of the end stays a possible partner
+  /// \param threads planes scored in parallel (0 = all hardware threads); no effect on the result
+  /// \return the number of ends given a new plane (0–2)
+  int refine_end_planes(const MatX3d& V, const std::vector<int>& vertex_bone, int steps,
+                        double min_gain, double near_best, int max_vertices = 0, int threads = 0);
+
   /// For a point skinned to a centre bone beyond the outermost limb joins (a tail or a neck
   /// that P runs into): its image across the body's plane at the nearest of those joins
   /// instead of the bone's own plane. False when the bone is not such a bone. A caller picks

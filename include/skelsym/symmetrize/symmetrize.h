@@ -107,6 +107,13 @@ struct SymmetrizeOptions {
   /// Second start of the refinement from the limb roots' surface (inner quarter of the chains;
   /// 0 = off): a posed quadruped's limbs tilt the skeleton estimate by 14–22°.
   double centre_plane_root_fraction = 0.25;
+  /// The planes of the backbone's ends beyond the outermost limb joins (a head, a tail),
+  /// turned about the end's axis to fit its own surface (`SkeletonMirror::refine_end_planes`):
+  /// planes searched (0 = none), the gain over the current ones needed to change them, and
+  /// how close to the best fit a plane less turned from the torso's may be and still win.
+  int end_plane_steps = 36;
+  double end_plane_min_gain = 0.05;
+  double end_plane_near_best = 0.1;
   /// A vertex skinned to a centre bone beyond the outermost limb joins (P running into a tail
   /// or a neck) is also reflected across the body's plane at the nearest join, and takes the
   /// image nearer the surface (false: the bone's own plane, which turns with a tail bent
