@@ -609,9 +609,10 @@ int SkeletonMirror::refine_end_planes(const MatX3d& V, const std::vector<int>& v
       for (std::size_t i = 0; i < keep; ++i) sum += d2[i];
       return sum / static_cast<double>(keep);
     };
-    auto across = [&](const Vec3& w, double offset) {
-      return [&origin, w, offset](std::size_t i, const Vec3& x) -> Vec3 {
-        return x - 2.0 * (w.dot(x - origin[i]) - offset) * w;
+    // The reflection across the plane with normal w through each vertex's bone point.
+    auto across = [&origin](const Vec3& w) {
+      return [&origin, w](std::size_t i, const Vec3& x) -> Vec3 {
+        return x - 2.0 * w.dot(x - origin[i]) * w;
       };
     };
     const double current = fit([&](std::size_t i, const Vec3& x) {
@@ -628,7 +629,7 @@ int SkeletonMirror::refine_end_planes(const MatX3d& V, const std::vector<int>& v
     };
     // Each plane's score is computed alone (the tree is only read): in parallel.
     detail::parallel_for(cost.size(), threads, [&](std::size_t k) {
-      cost[k] = fit(across(normal_at(static_cast<int>(k)), 0.0));
+      cost[k] = fit(across(normal_at(static_cast<int>(k))));
     });
     // A tube (a tail, a neck; generated figures' heads) fits every plane through its axis
     // about equally, and which one it takes decides only how the map turns it about its axis:
@@ -645,7 +646,6 @@ int SkeletonMirror::refine_end_planes(const MatX3d& V, const std::vector<int>& v
     }
     const double best = cost[static_cast<std::size_t>(chosen)];
     const Vec3 best_w = normal_at(chosen);
-    const double best_offset = 0.0;
     if (!(best < (1.0 - min_gain) * current)) continue;
     ++turned;
     // Nodes beyond the end's vertices take the new plane; those between them and the join
@@ -659,7 +659,7 @@ int SkeletonMirror::refine_end_planes(const MatX3d& V, const std::vector<int>& v
       const double own_offset =
           node_normal_[n].dot(best_w) < 0 ? -node_offset_[n] : node_offset_[n];
       node_normal_[n] = ((1 - f) * own + f * best_w).normalized();
-      node_offset_[n] = (1 - f) * own_offset + f * best_offset;
+      node_offset_[n] = (1 - f) * own_offset;  // the new plane passes through the skeleton
     }
   }
   return turned;
@@ -702,9 +702,7 @@ void SkeletonMirror::refine_centre_planes(const MatX3d& V, const std::vector<int
         M = std::move(kept);
       }
 
-  // Per bin: iterative closest point for the reflection, x ↦ its partner's position, with the
-  // worst third of the correspondences left out (the body is only roughly symmetric), started
-  // from the planes in `normals`.
+  // Per bin: `fit_mirror_plane`, started from the planes in `normals`.
   struct BinFit { Vec3 normal = Vec3::Zero(); double offset = 0, s = 0, cost = 0; bool valid = false; };
   auto fit_bin = [&](const std::vector<Vec3>& normals, int k) {
     BinFit fit;
