@@ -595,7 +595,7 @@ int SkeletonMirror::refine_end_planes(const MatX3d& V, const std::vector<int>& v
     for (std::size_t q = 0; q < std::min(cap, ids.size()); ++q)
       scored.push_back(q * ids.size() / std::min(cap, ids.size()));
     // How well a mirror fits the end: the trimmed mean squared distance from its vertices'
-    // images to its own vertices (the best 80%). `image(i, x)` is the image of vertex ids[i].
+    // images to its own vertices. `image(i, x)` is the image of vertex ids[i].
     auto fit = [&](const auto& image) {
       std::vector<double> d2(scored.size());
       for (std::size_t q = 0; q < scored.size(); ++q) {
@@ -603,11 +603,7 @@ int SkeletonMirror::refine_end_planes(const MatX3d& V, const std::vector<int>& v
         const Vec3 y = image(i, Vec3(V.row(ids[i]).transpose()));
         d2[q] = (V.row(tree.nearest(y)).transpose() - y).squaredNorm();
       }
-      const std::size_t keep = std::max<std::size_t>(1, 8 * d2.size() / 10);
-      std::nth_element(d2.begin(), d2.begin() + static_cast<std::ptrdiff_t>(keep - 1), d2.end());
-      double sum = 0;
-      for (std::size_t i = 0; i < keep; ++i) sum += d2[i];
-      return sum / static_cast<double>(keep);
+      return trimmed_mean(d2);
     };
     // The reflection across the plane with normal w through each vertex's bone point.
     auto across = [&origin](const Vec3& w) {
@@ -636,9 +632,9 @@ int SkeletonMirror::refine_end_planes(const MatX3d& V, const std::vector<int>& v
     // of the planes within `near_best` of the best fit, the one least turned from the torso's
     // is taken. A head with a face has one clear minimum.
     const double lowest = *std::min_element(cost.begin(), cost.end());
+    const auto turn = [steps](int k) { return std::min(k, steps - k); };  // in steps from w0
     int chosen = 0;
     for (int k = 0; k < steps; ++k) {
-      const auto turn = [&](int q) { return std::min(q, steps - q); };
       if (cost[static_cast<std::size_t>(k)] <= (1.0 + near_best) * lowest &&
           (cost[static_cast<std::size_t>(chosen)] > (1.0 + near_best) * lowest ||
            turn(k) < turn(chosen)))
@@ -655,11 +651,11 @@ int SkeletonMirror::refine_end_planes(const MatX3d& V, const std::vector<int>& v
         continue;
       const double depth = std::abs(node_backbone_s_[n] - s_join);
       const double f = margin > 0 ? std::min(1.0, depth / margin) : 1.0;
-      const Vec3 own = node_normal_[n].dot(best_w) < 0 ? Vec3(-node_normal_[n]) : node_normal_[n];
-      const double own_offset =
-          node_normal_[n].dot(best_w) < 0 ? -node_offset_[n] : node_offset_[n];
-      node_normal_[n] = ((1 - f) * own + f * best_w).normalized();
-      node_offset_[n] = (1 - f) * own_offset;  // the new plane passes through the skeleton
+      const double sign =
+          node_normal_[n].dot(best_w) < 0 ? -1.0 : 1.0;  // the same plane, oriented as best_w
+      node_normal_[n] = ((1 - f) * sign * node_normal_[n] + f * best_w).normalized();
+      node_offset_[n] =
+          (1 - f) * sign * node_offset_[n];  // the new plane passes through the skeleton
     }
   }
   return turned;
