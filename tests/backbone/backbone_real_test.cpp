@@ -75,10 +75,11 @@ std::string label_of(const std::vector<Label>& labels, const Vec3& p, double tol
 }
 
 void check_pairs(const std::string& file, const std::vector<Label>& labels, double diagonal,
-                 const std::set<std::set<std::string>>& expected) {
+                 const std::set<std::set<std::string>>& expected,
+                 const SkeletonExtractionOptions& so = {}) {
   INFO(file);
   const SurfaceMesh mesh = read_mesh(shared_data(file));
-  const SkeletonExtractionResult sk = extract_skeleton(mesh);
+  const SkeletonExtractionResult sk = extract_skeleton(mesh, so);
   const BackboneResult r = detect_backbone(sk.skeleton, BackboneOptions::recommended());
   std::set<std::set<std::string>> found;
   for (const auto& p : r.pairs) {
@@ -129,6 +130,24 @@ TEST_CASE("armadillos: hands, feet and ears paired although one foot and the han
   for (const std::string file : {"meshes/cgal/armadillo.off", "meshes/libigl/armadillo.obj"}) {
     const SurfaceMesh mesh = read_mesh(shared_data(file));
     check_pairs(file, armadillo_labels(mesh), bounding_box_diagonal(mesh.V), expected);
+  }
+}
+
+TEST_CASE("armadillos on a proxy of the default size keep their pairs", "[backbone][real][slow]") {
+  // Meshes above SkeletonExtractionOptions::proxy_above_faces are contracted on a decimated
+  // proxy (a 100k-vertex mesh, 200k faces, could not go through skelsym-symmetrize in 10 s
+  // otherwise). Forced here on the two armadillos (52k and 86k faces): with the default
+  // 30k-face proxy both keep hands, feet and ears; a 20k-face proxy left each with two pairs
+  // and a weak detection, and on the 208k-face subdivision paired a hand with a foot
+  // (docs/benchmarks.md, "The proxy size and threshold").
+  const std::set<std::set<std::string>> expected = {
+      {"left hand", "right hand"}, {"left foot", "right foot"}, {"left ear", "right ear"}};
+  SkeletonExtractionOptions so;
+  so.proxy_above_faces = 1;  // always
+  for (const std::string file : {"meshes/cgal/armadillo.off", "meshes/libigl/armadillo.obj"}) {
+    const SurfaceMesh mesh = read_mesh(shared_data(file));
+    REQUIRE(mesh.num_faces() > so.proxy.target_faces);
+    check_pairs(file, armadillo_labels(mesh), bounding_box_diagonal(mesh.V), expected, so);
   }
 }
 

@@ -163,7 +163,7 @@ TEST_CASE("a decimated proxy keeps the major limbs and a full correspondence", "
   // What a proxy does and does not keep (measured in docs/benchmarks.md): its vertices map to
   // the input exactly once each, and each of its end nodes is one of the full-mesh skeleton's
   // limbs; minor branches (armadillo's fingers) may be lost, which is why the proxy is off
-  // below 250k faces.
+  // up to 150k faces.
   const SurfaceMesh mesh = read_mesh(shared_data("meshes/cgal/armadillo.off"));
   SkeletonExtractionOptions full;
   full.proxy_above_faces = 0;

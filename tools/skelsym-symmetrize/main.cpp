@@ -183,15 +183,17 @@ int main(int argc, char** argv) {
       return info;
     };
     auto print_warnings = [&](const std::vector<std::string>& warnings, const MeshWriteReport& wr) {
-      // A proxy's skeleton misled the backbone on the armadillos, always flagged weak
-      // (docs/benchmarks.md): say how to get the full mesh's.
+      // A proxy's skeleton can mislead the backbone (a 20k-face proxy's did on the armadillos,
+      // always flagged weak; docs/benchmarks.md): say how to get the full mesh's.
       if (!confident)
         std::fprintf(stderr, "skelsym-symmetrize: warning: the backbone detection was weak%s%s\n",
                      tie_broken ? "; decided by the roots' mirror consistency (docs/backbone.md)" : "",
                      proxy_skeleton ? " (on a decimated proxy's skeleton; --proxy-above-faces 0 contracts the full mesh)"
                                     : "");
-      for (const auto& w : warnings) std::fprintf(stderr, "skelsym-symmetrize: warning: %s\n", w.c_str());
-      for (const auto& w : wr.warnings) std::fprintf(stderr, "skelsym-symmetrize: warning: %s\n", w.c_str());
+      for (const auto& w : warnings)
+        std::fprintf(stderr, "skelsym-symmetrize: warning: %s\n", w.c_str());
+      for (const auto& w : wr.warnings)
+        std::fprintf(stderr, "skelsym-symmetrize: warning: %s\n", w.c_str());
     };
     if (copy) {
       copt.progress = progress;

@@ -4,7 +4,7 @@
 ///
 /// MCF skeletonization costs grow faster than linearly with mesh size (12 s at 104k vertices,
 /// 65 s at 416k on this machine) while the skeleton's key-node graph is fixed by the shape's
-/// coarse structure. Skeletonizing a ≈ 20k-face proxy and mapping the correspondence back
+/// coarse structure. Skeletonizing a proxy of 20k–30k faces and mapping the correspondence back
 /// keeps that graph (measured in docs/benchmarks.md) at a fraction of the cost.
 
 #include <vector>

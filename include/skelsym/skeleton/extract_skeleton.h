@@ -27,14 +27,18 @@ struct SkeletonExtractionOptions {
   ForkOptions forks;     ///< after pruning: end forks of bumps or digits collapse to one end node
 
   /// Skeletonize a decimated proxy when the repaired mesh has more faces than this
-  /// (0 = never). Off below 250k faces: measured (docs/benchmarks.md, "Proxy decimation and
-  /// the proxy threshold"), a 20k-face proxy keeps the end nodes but moves them by 2–7% of the
-  /// diagonal, can lose minor branches, and changed the whole chain's result both ways; on
-  /// CGAL's armadillo and its 208k-face subdivision the backbone then paired a hand with a
-  /// foot (flagged weak). Full-mesh contraction takes 3.5–6.3 s at 86k–140k faces and
-  /// 15–20 s at 208k, against 1.3–2.5 s with the proxy.
-  int proxy_above_faces = 250000;
-  DecimateOptions proxy;  ///< proxy size
+  /// (0 = never). Measured (docs/benchmarks.md, "The proxy size and threshold"): full-mesh
+  /// contraction takes 2.6–7.1 s at 52k–140k faces but 9.2–18.2 s at 200k–208k (its cost grows
+  /// faster than linearly), so a 100k-vertex mesh could not go through `skelsym-symmetrize`
+  /// in 10 s; a proxy's skeleton can lose minor branches (a cat's third pair, a horse's
+  /// ears) and changes the whole chain's result both ways, so meshes up to 150k faces keep
+  /// the full contraction.
+  int proxy_above_faces = 150000;
+  /// Proxy size. 30k faces: over 12 real and refined meshes, 30k-face proxies gave the right
+  /// pairs on both armadillos and their 208k-face subdivision, where 20k paired a hand with a
+  /// foot (flagged weak), and the better Kim score on TOSCA cat1 and michael1; KIDS did
+  /// worse (docs/benchmarks.md).
+  DecimateOptions proxy = {30000};
 
   bool compute_sdf = true;  ///< SDF per end node (needed by backbone detection, SIS §4.1 d_s)
   SdfOptions sdf;
