@@ -590,10 +590,11 @@ int SkeletonMirror::refine_end_planes(const MatX3d& V, const std::vector<int>& v
     w0.normalize();
     const detail::PointTree tree(V, ids);
     // Scored on at most `max_vertices` of them, evenly spaced (all stay possible partners).
-    std::vector<std::size_t> scored;
-    const std::size_t cap = max_vertices > 0 ? static_cast<std::size_t>(max_vertices) : ids.size();
-    for (std::size_t q = 0; q < std::min(cap, ids.size()); ++q)
-      scored.push_back(q * ids.size() / std::min(cap, ids.size()));
+    const std::size_t n_scored = max_vertices > 0
+                                     ? std::min(static_cast<std::size_t>(max_vertices), ids.size())
+                                     : ids.size();
+    std::vector<std::size_t> scored(n_scored);
+    for (std::size_t q = 0; q < n_scored; ++q) scored[q] = q * ids.size() / n_scored;
     // How well a mirror fits the end: the trimmed mean squared distance from its vertices'
     // images to its own vertices. `image(i, x)` is the image of vertex ids[i].
     auto fit = [&](const auto& image) {
@@ -633,13 +634,11 @@ int SkeletonMirror::refine_end_planes(const MatX3d& V, const std::vector<int>& v
     // is taken. A head with a face has one clear minimum.
     const double lowest = *std::min_element(cost.begin(), cost.end());
     const auto turn = [steps](int k) { return std::min(k, steps - k); };  // in steps from w0
-    int chosen = 0;
-    for (int k = 0; k < steps; ++k) {
+    int chosen = -1;
+    for (int k = 0; k < steps; ++k)
       if (cost[static_cast<std::size_t>(k)] <= (1.0 + near_best) * lowest &&
-          (cost[static_cast<std::size_t>(chosen)] > (1.0 + near_best) * lowest ||
-           turn(k) < turn(chosen)))
+          (chosen < 0 || turn(k) < turn(chosen)))
         chosen = k;
-    }
     const double best = cost[static_cast<std::size_t>(chosen)];
     const Vec3 best_w = normal_at(chosen);
     if (!(best < (1.0 - min_gain) * current)) continue;

@@ -3,6 +3,7 @@
 // docs/benchmarks.md.
 #include <catch2/catch.hpp>
 
+#include <array>
 #include <string>
 #include <utility>
 #include <vector>
@@ -19,15 +20,29 @@ using namespace skelsym::test;
 
 namespace {
 
-SymmetryMapScore tosca_score(const std::string& shape, double* violation,
-                             const SymmetrizeOptions& options = {}) {
-  const std::string base = shared_data("meshes/tosca_5k/" + shape);
-  const SurfaceMesh mesh = read_mesh(base + ".off");
-  const SkeletonExtractionResult sk = extract_skeleton(mesh);
-  const BackboneResult b = detect_backbone(sk.skeleton, BackboneOptions::recommended());
-  const SymmetrizeResult r = symmetrize(mesh, b.skeleton, b.path, b.pairs, options);
-  *violation = r.involution_violation;
-  return score_symmetric_map(r.mesh, r.symmetric_map, read_tosca_5k_pairs(base, mesh.num_vertices()));
+// One TOSCA shape with its skeleton and backbone, computed once; symmetrized per call.
+struct ToscaChain {
+  SurfaceMesh mesh;
+  std::vector<std::array<int, 2>> ground_truth;
+  BackboneResult backbone;
+
+  explicit ToscaChain(const std::string& shape) {
+    const std::string base = shared_data("meshes/tosca_5k/" + shape);
+    mesh = read_mesh(base + ".off");
+    ground_truth = read_tosca_5k_pairs(base, mesh.num_vertices());
+    backbone = detect_backbone(extract_skeleton(mesh).skeleton, BackboneOptions::recommended());
+  }
+
+  SymmetryMapScore score(double* violation, const SymmetrizeOptions& options = {}) const {
+    const SymmetrizeResult r =
+        symmetrize(mesh, backbone.skeleton, backbone.path, backbone.pairs, options);
+    *violation = r.involution_violation;
+    return score_symmetric_map(r.mesh, r.symmetric_map, ground_truth);
+  }
+};
+
+SymmetryMapScore tosca_score(const std::string& shape, double* violation) {
+  return ToscaChain(shape).score(violation);
 }
 
 }  // namespace
@@ -35,7 +50,7 @@ SymmetryMapScore tosca_score(const std::string& shape, double* violation,
 TEST_CASE("TOSCA: the symmetric map against ground-truth mirror pairs", "[symmetrize][tosca][slow]") {
   // Measured (docs/benchmarks.md, 2026-12-15): ≥ 90% within 0.05 on 11 of the 13 shapes
   // (david0 96.7%, michael0 95.5%, victoria0 96.7%, cat0 98.4%, cat1 94.3%, dog0 97.7%,
-  // centaur0 96.2%, horse0 94.8%, horse5 93.9%, wolf1 90.8%, wolf0 91.3%); short of the
+  // centaur0 96.2%, horse0 94.8%, horse5 93.9%, wolf1 90.8%, wolf0 90.7%); short of the
   // issue's 90%: david1 81.5%, victoria1 83.2% (75.0% and 83.2% before the backbone's ends got
   // planes of their own: david1's head is turned on its neck, and kept the torso's plane).
   // This asserts the 90% where it holds, the others a little below what they reach, and a
@@ -71,14 +86,16 @@ TEST_CASE("TOSCA: a head turned on its neck gets a mirror plane of its own",
   double violation = 0, violation_without = 0;
   SymmetrizeOptions without;
   without.end_plane_steps = 0;
-  const SymmetryMapScore with_ends = tosca_score("david1", &violation);
-  const SymmetryMapScore torso_only = tosca_score("david1", &violation_without, without);
+  const ToscaChain david1("david1");
+  const SymmetryMapScore with_ends = david1.score(&violation);
+  const SymmetryMapScore torso_only = david1.score(&violation_without, without);
   CHECK(with_ends.fraction_within >= torso_only.fraction_within + 0.04);
   CHECK(violation <= violation_without);
   // A shape whose head faces forward keeps its planes: the searched ones fit it worse.
   double v0 = 0, v1 = 0;
-  const SymmetryMapScore straight = tosca_score("victoria1", &v0);
-  const SymmetryMapScore straight_without = tosca_score("victoria1", &v1, without);
+  const ToscaChain victoria1("victoria1");
+  const SymmetryMapScore straight = victoria1.score(&v0);
+  const SymmetryMapScore straight_without = victoria1.score(&v1, without);
   CHECK(straight.fraction_within == straight_without.fraction_within);
 }
 
