@@ -8,12 +8,17 @@
 #include <CGAL/Surface_mesh_segmentation/internal/SDF_calculation.h>
 #include "../detail/cgal_hidden_end.h"
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <string>
 
-#include "skelsym/core/exceptions.h"
+#include <Eigen/Geometry>
+
 #include "../detail/parallel.h"
+#include "../detail/triangle_bvh.h"
+#include "skelsym/core/exceptions.h"
 
 namespace skelsym {
 namespace {
@@ -23,6 +28,106 @@ using Point = Kernel::Point_3;
 using Mesh = CGAL::Surface_mesh<Point>;
 using Vpm = Mesh::Property_map<Mesh::Vertex_index, Point>;
 using SdfCalc = CGAL::internal::SDF_calculation<Mesh, Vpm, Kernel>;
+using detail::TriangleBvh;
+
+// CGAL's robust mean of one face's accepted ray lengths (SDF_calculation's
+// remove_outliers_and_calculate_sdf_value, with the unit weights of its default sampler): the
+// median m and the median absolute deviation d (each the mean of the two middle values for an
+// even count), then the mean of the lengths within 1.5 d of m, or m if none is.
+double robust_mean(std::vector<double>& len, std::vector<double>& dev) {
+  const std::size_t n = len.size();
+  if (n == 1) return len[0];
+  const std::size_t half = n / 2;
+  auto median = [&](std::vector<double>& x) {
+    std::nth_element(x.begin(), x.begin() + static_cast<long>(half), x.end());
+    double m = x[half];
+    if (n % 2 == 0)
+      m = 0.5 * (m + *std::max_element(x.begin(), x.begin() + static_cast<long>(half)));
+    return m;
+  };
+  const double m = median(len);
+  dev.resize(n);
+  for (std::size_t i = 0; i < n; ++i) dev[i] = std::abs(len[i] - m);
+  const double d = median(dev);
+  double sum = 0.0, count = 0.0;
+  for (const double l : len)
+    if (!(std::abs(l - m) > 1.5 * d)) sum += l, count += 1.0;
+  return sum == 0.0 ? m : sum / count;
+}
+
+// One face's SDF with the library's own ray caster: CGAL's rays (the cone about the inward
+// normal, its disk sampled by Vogel's method, the disk's axes those of CGAL's Plane_3 base
+// vectors), each kept if its first hit is a face it leaves the shape through.
+double face_sdf(const MatX3d& V, const MatX3i& F, const TriangleBvh& bvh, int f,
+                const std::vector<std::array<double, 2>>& disk, double cone_angle,
+                std::vector<double>& len, std::vector<double>& dev) {
+  const Vec3 p1 = V.row(F(f, 0)).transpose(), p2 = V.row(F(f, 1)).transpose(),
+             p3 = V.row(F(f, 2)).transpose();
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  Vec3 n = (p1 - p2).cross(p3 - p2);  // inward for a counter-clockwise face
+  if (n.squaredNorm() == 0.0) return nan;
+  n /= std::sqrt(n.squaredNorm());
+  if (!n.allFinite()) return nan;
+  const Vec3 centre = (p1 + p2 + p3) / 3.0;
+  // Plane_3::base1(): drop the normal's smallest coordinate (an axis where one is zero).
+  Vec3 v1;
+  if (n.x() == 0.0)
+    v1 = Vec3::UnitX();
+  else if (n.y() == 0.0)
+    v1 = Vec3::UnitY();
+  else if (n.z() == 0.0)
+    v1 = Vec3::UnitZ();
+  else {
+    const double a = std::abs(n.x()), b = std::abs(n.y()), c = std::abs(n.z());
+    if (a <= b && a <= c)
+      v1 = Vec3(0.0, -n.z(), n.y());
+    else if (b <= a && b <= c)
+      v1 = Vec3(-n.z(), 0.0, n.x());
+    else
+      v1 = Vec3(-n.y(), n.x(), 0.0);
+  }
+  Vec3 v2 = n.cross(v1);
+  v1 /= std::sqrt(v1.squaredNorm()), v2 /= std::sqrt(v2.squaredNorm());
+  const Vec3 axis = n * std::cos(cone_angle / 2.0);
+  const double spread = std::sin(cone_angle / 2.0);
+  len.clear();
+  for (const auto& [x, y] : disk) {
+    const Vec3 dir = axis + (v1 * (spread * x) + v2 * (spread * y));
+    const TriangleBvh::Hit hit = bvh.first_hit(centre, dir, f);
+    if (hit.face < 0) continue;
+    const Vec3 q1 = V.row(F(hit.face, 0)).transpose(), q2 = V.row(F(hit.face, 1)).transpose(),
+               q3 = V.row(F(hit.face, 2)).transpose();
+    if (!(dir.dot((q2 - q1).cross(q3 - q1)) > 0.0))
+      continue;  // entered the surface there: not a diameter
+    len.push_back(hit.t * std::sqrt(dir.squaredNorm()));
+  }
+  return len.empty() ? nan : robust_mean(len, dev);
+}
+
+Eigen::VectorXd bvh_shape_diameter(const SurfaceMesh& mesh, const std::vector<int>& faces,
+                                   const SdfOptions& options) {
+  const TriangleBvh bvh(mesh.V, mesh.F);
+  // Vogel's disk with CGAL's default bias to the centre: radius i/n, angle i·(3 − √5)·π.
+  const int n = std::max(1, options.rays);
+  std::vector<std::array<double, 2>> disk(static_cast<std::size_t>(n));
+  const double golden = 3.0 - std::sqrt(5.0);
+  for (int i = 0; i < n; ++i) {
+    const double q = i * golden * CGAL_PI, r = static_cast<double>(i) / n;
+    disk[static_cast<std::size_t>(i)] = {r * std::cos(q), r * std::sin(q)};
+  }
+  const double cone = std::clamp(options.cone_angle_deg * CGAL_PI / 180.0, 0.0, CGAL_PI);
+  Eigen::VectorXd out(static_cast<Eigen::Index>(faces.size()));
+  detail::parallel_chunks(
+      faces.size(), 32, options.threads, [&](std::size_t begin, std::size_t end) {
+        std::vector<double> len, dev;
+        for (std::size_t k = begin; k < end; ++k) {
+          const double v = face_sdf(mesh.V, mesh.F, bvh, faces[k], disk, cone, len, dev);
+          out(static_cast<Eigen::Index>(k)) =
+              v > 0.0 && std::isfinite(v) ? v : std::numeric_limits<double>::quiet_NaN();
+        }
+      });
+  return out;
+}
 
 }  // namespace
 
@@ -33,6 +138,7 @@ Eigen::VectorXd shape_diameter(const SurfaceMesh& mesh, const std::vector<int>& 
   for (const int f : faces)
     if (f < 0 || f >= mesh.num_faces())
       throw InvalidInput("shape_diameter: face id " + std::to_string(f) + " out of range");
+  if (options.ray_caster == SdfRayCaster::Bvh) return bvh_shape_diameter(mesh, faces, options);
 
   // A plain face-vertex structure is enough for ray casting, and unlike add_face() it
   // accepts non-manifold input, which SDF does not mind.

@@ -15,6 +15,17 @@
 
 namespace skelsym {
 
+/// What casts the rays. Both cast the same rays and apply the same formula (CGAL's: the mean
+/// of the ray lengths within 1.5 median absolute deviations of the median); they can differ
+/// only where a ray passes through an edge or a vertex, in which face it is said to hit
+/// (measured: 100% of sampled faces within 1e-9 on camel, man and the armadillo, test
+/// "the SDF's own ray caster gives CGAL's values face by face").
+enum class SdfRayCaster {
+  Bvh,       ///< the library's own bounding-volume hierarchy (default; 3.5–3.9× faster,
+             ///< docs/benchmarks.md)
+  CgalAabb,  ///< CGAL's AABB tree, through CGAL's SDF_calculation (the reference)
+};
+
 /// Cone of rays cast inwards from a face centroid (CGAL's defaults, those of the SDF paper).
 struct SdfOptions {
   double cone_angle_deg = 120.0;  ///< full opening angle of the ray cone (2π/3)
@@ -22,6 +33,7 @@ struct SdfOptions {
   /// Threads casting the rays (0 = all hardware threads). Each face's value is computed
   /// alone, so the values are the same for any thread count.
   int threads = 0;
+  SdfRayCaster ray_caster = SdfRayCaster::Bvh;
 };
 
 /// Raw SDF (a length, in the mesh's units) at each face of `faces`: the robust mean of the
