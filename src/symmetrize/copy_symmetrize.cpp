@@ -28,6 +28,7 @@
 
 #include "skelsym/core/exceptions.h"
 #include "detail/check_inputs.h"
+#include "detail/skinning_cache.h"
 #include "skelsym/core/stopwatch.h"
 #include "skelsym/skeleton/key_graph.h"
 #include "skelsym/skeleton/skeleton_paths.h"
@@ -1020,9 +1021,18 @@ CopyResult copy_symmetrize(const SurfaceMesh& mesh, const SkeletonGraph& skeleto
 
 namespace skelsym {
 
-UnusedSegmentResult remove_unused_segments(const SurfaceMesh& mesh, const SkeletonGraph& skeleton_in,
+UnusedSegmentResult remove_unused_segments(const SurfaceMesh& mesh, const SkeletonGraph& skeleton,
                                            const std::vector<int>& backbone, const std::vector<EndNodePair>& pairs,
                                            const UnusedSegmentOptions& uo) {
+  const SymmetrizeOptions so;  // average mode's defaults for bones and weights
+  detail::SkinningCache cache{so.skinning, so.bone_tolerance, std::nullopt};
+  return detail::remove_unused_segments(mesh, skeleton, backbone, pairs, uo, cache);
+}
+
+UnusedSegmentResult detail::remove_unused_segments(const SurfaceMesh& mesh, const SkeletonGraph& skeleton_in,
+                                                   const std::vector<int>& backbone,
+                                                   const std::vector<EndNodePair>& pairs,
+                                                   const UnusedSegmentOptions& uo, SkinningCache& cache) {
   Stopwatch clock;
   const std::string who = "remove_unused_segments";
   detail::check_symmetrize_inputs(mesh, skeleton_in, who);
@@ -1103,11 +1113,11 @@ UnusedSegmentResult remove_unused_segments(const SurfaceMesh& mesh, const Skelet
   // partner's surface is there. The image is the intrinsic one (SkeletonMirror, through the
   // limb bone at the branch's junction), so it follows the partner limb's pose.
   std::unique_ptr<detail::PointTree> vertex_tree;  // built when first needed
-  const SymmetrizeOptions so;                       // average mode's defaults for bones and planes
+  const SymmetrizeOptions so;                       // average mode's defaults for the planes
   std::unique_ptr<BoneSet> bone_set;                // built when first needed
   auto bones_of = [&]() -> const BoneSet& {
     if (!bone_set)
-      bone_set = std::make_unique<BoneSet>(skeleton_bones(g, kg, g.normalization.length_from_unit(so.bone_tolerance)));
+      bone_set = std::make_unique<BoneSet>(skeleton_bones(g, kg, g.normalization.length_from_unit(cache.bone_tolerance)));
     return *bone_set;
   };
   if (!cuts.empty()) {
@@ -1225,9 +1235,12 @@ UnusedSegmentResult remove_unused_segments(const SurfaceMesh& mesh, const Skelet
   // image across that plane free too. Only computed when a candidate is left.
   if (std::find(survivor.begin(), survivor.end(), 1) != survivor.end() && uo.confirm_on_surface) {
     const BoneSet& bones = bones_of();
-    SkinningOptions skinning = so.skinning;
+    // g is the input skeleton with radii added (positions and samples the same), so these are
+    // the weights average mode computes for the input; it reuses them if nothing is removed.
+    SkinningOptions skinning = cache.skinning;
     skinning.threads = uo.threads;
-    const BoneWeights bw = bone_weights(mesh.V, mesh.F, g, bones, skinning);
+    if (!cache.weights) cache.weights = bone_weights(mesh.V, mesh.F, g, bones, skinning);
+    const BoneWeights& bw = *cache.weights;
     // The candidates' own surface is left out of the fit: where P runs through a lone limb,
     // that limb is skinned to centre bones and turned the plane towards itself (generated
     // quadrupeds with a front leg removed: 0.5 → 0.04–0.2 of its length off the plane).

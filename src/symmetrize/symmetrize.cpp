@@ -6,12 +6,14 @@
 #include <future>
 #include <limits>
 #include <memory>
+#include <optional>
 #include <queue>
 
 #include <Eigen/Geometry>
 
 #include "skelsym/core/exceptions.h"
 #include "detail/check_inputs.h"
+#include "detail/skinning_cache.h"
 #include "detail/untangle.h"
 #include "skelsym/core/stopwatch.h"
 #include "skelsym/mesh/shape_diameter.h"
@@ -620,8 +622,11 @@ MatX3d vertex_normals(const MatX3d& V, const MatX3i& F) {
   return N;
 }
 
-SymmetrizeResult symmetrize(const SurfaceMesh& mesh, const SkeletonGraph& skeleton, const std::vector<int>& backbone,
-                            const std::vector<EndNodePair>& pairs, const SymmetrizeOptions& opt) {
+// `symmetrize`, with the input's bone weights given when the unused-segment test has computed
+// them (detail/skinning_cache.h).
+static SymmetrizeResult symmetrize_with(const SurfaceMesh& mesh, const SkeletonGraph& skeleton,
+                                        const std::vector<int>& backbone, const std::vector<EndNodePair>& pairs,
+                                        const SymmetrizeOptions& opt, const BoneWeights* given_weights) {
   Stopwatch total, clock;
   detail::check_symmetrize_inputs(mesh, skeleton, "symmetrize");
   if (opt.neighbours < 1 || opt.thickness_bins < 1 || opt.bone_tolerance < 0 ||
@@ -637,11 +642,14 @@ SymmetrizeResult symmetrize(const SurfaceMesh& mesh, const SkeletonGraph& skelet
     UnusedSegmentOptions uo = opt.unused;
     uo.threads = opt.threads;
     uo.correspondence = opt.correspondence;
-    UnusedSegmentResult u = remove_unused_segments(mesh, skeleton, backbone, pairs, uo);
+    detail::SkinningCache cache{opt.skinning, opt.bone_tolerance, std::nullopt};
+    UnusedSegmentResult u = detail::remove_unused_segments(mesh, skeleton, backbone, pairs, uo, cache);
     SymmetrizeOptions inner = opt;
     inner.remove_unused = false;
-    SymmetrizeResult r = u.removed.empty() ? symmetrize(mesh, skeleton, backbone, pairs, inner)
-                                           : symmetrize(u.mesh, u.skeleton, u.backbone, u.pairs, inner);
+    SymmetrizeResult r =
+        u.removed.empty()
+            ? symmetrize_with(mesh, skeleton, backbone, pairs, inner, cache.weights ? &*cache.weights : nullptr)
+            : symmetrize_with(u.mesh, u.skeleton, u.backbone, u.pairs, inner, nullptr);
     r.warnings.insert(r.warnings.begin(), u.warnings.begin(), u.warnings.end());
     r.unused = std::move(u);
     r.seconds.total = unused_clock.seconds();
@@ -668,7 +676,9 @@ SymmetrizeResult symmetrize(const SurfaceMesh& mesh, const SkeletonGraph& skelet
   clock.restart();
   SkinningOptions skinning = opt.skinning;
   skinning.threads = opt.threads;
-  const BoneWeights w = bone_weights(V0, F, skeleton, r.bones, skinning);
+  std::optional<BoneWeights> own_weights;
+  if (!given_weights) own_weights = bone_weights(V0, F, skeleton, r.bones, skinning);
+  const BoneWeights& w = given_weights ? *given_weights : *own_weights;
   // The report's per-pair SDF of the input's tip regions depends on nothing computed below: with
   // more than one thread it runs on one of its own while the shape is skinned, reflected and
   // deformed (the deformation's factorization leaves the other cores idle). Each face's value
@@ -928,6 +938,11 @@ SymmetrizeResult symmetrize(const SurfaceMesh& mesh, const SkeletonGraph& skelet
   r.seconds.total = total.seconds();
   report_progress(opt.progress, "deformation", 1);
   return r;
+}
+
+SymmetrizeResult symmetrize(const SurfaceMesh& mesh, const SkeletonGraph& skeleton, const std::vector<int>& backbone,
+                            const std::vector<EndNodePair>& pairs, const SymmetrizeOptions& opt) {
+  return symmetrize_with(mesh, skeleton, backbone, pairs, opt, nullptr);
 }
 
 void detail::check_symmetrize_inputs(const SurfaceMesh& mesh, const SkeletonGraph& skeleton, const std::string& who) {
