@@ -2,7 +2,9 @@
 // calling CGAL's skeletonizer and SDF directly on the full mesh, in the same run.
 //
 //   skelsym-bench-skeleton [--runs N] [--baseline-runs N] [--no-baseline] [--no-subdivided]
-//                          [--large-only] [mesh ...]
+//                          [--large-only] [--sdf-cgal] [mesh ...]
+//
+// --sdf-cgal: our stage's SDF cast with CGAL's AABB tree instead of the library's own caster.
 //
 // Without mesh arguments it runs the shared meshes listed below. Prints a Markdown table
 // (medians over the runs) for docs/benchmarks.md, and per mesh whether the proxy skeleton has
@@ -135,7 +137,7 @@ struct Case {
 
 int main(int argc, char** argv) {
   int runs = 3, baseline_runs = 3;
-  bool baseline = true, subdivided = true, large_only = false;
+  bool baseline = true, subdivided = true, large_only = false, sdf_cgal = false;
   std::vector<std::string> paths;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -144,8 +146,9 @@ int main(int argc, char** argv) {
     else if (a == "--no-baseline") baseline = false;
     else if (a == "--no-subdivided") subdivided = false;
     else if (a == "--large-only") large_only = true;
+    else if (a == "--sdf-cgal") sdf_cgal = true;
     else if (a == "--help") {
-      std::puts("usage: skelsym-bench-skeleton [--runs N] [--baseline-runs N] [--no-baseline] [--no-subdivided] [--large-only] [mesh ...]");
+      std::puts("usage: skelsym-bench-skeleton [--runs N] [--baseline-runs N] [--no-baseline] [--no-subdivided] [--large-only] [--sdf-cgal] [mesh ...]");
       return 0;
     } else paths.push_back(a);
   }
@@ -190,6 +193,7 @@ int main(int argc, char** argv) {
   for (const Case& c : cases) {
     SkeletonExtractionOptions opt;
     opt.proxy_above_faces = 0;  // the full-mesh stage; the proxy has its own columns
+    if (sdf_cgal) opt.sdf.ray_caster = SdfRayCaster::CgalAabb;
     std::vector<double> rep, dec, ske, sdf, tot;
     SkeletonExtractionResult r;
     for (int k = 0; k < runs; ++k) {
