@@ -1251,10 +1251,18 @@ UnusedSegmentResult detail::remove_unused_segments(const SurfaceMesh& mesh, cons
         for (int n = 0; n < nn; ++n) candidate_node[n] |= cand_limb[i].nodes[n];
     for (std::size_t v = 0; v < fit_bone.size(); ++v)
       if (candidate_node[vertex_node[v]]) fit_bone[v] = -1;
+    // Only the planes at the survivors' joins are read below (through the bones there), so
+    // only the torso bins those are interpolated from are fitted (camel: 2 of 6 bins).
+    std::vector<char> needed(static_cast<std::size_t>(nn), 0);
+    for (std::size_t i = 0; i < unpaired.size(); ++i)
+      if (survivor[i])
+        for (const int b : bones.node_bones[unpaired[i].join])
+          for (const int n : bones.bones[static_cast<std::size_t>(b)].nodes)
+            needed[static_cast<std::size_t>(n)] = 1;
     SkeletonMirror mirror(g, c, bones);
     mirror.refine_centre_planes(mesh.V, fit_bone, so.centre_plane_bins, so.centre_plane_rounds,
                                 so.centre_plane_max_turn_deg, so.centre_plane_root_fraction,
-                                so.centre_plane_max_vertices, uo.threads);
+                                so.centre_plane_max_vertices, uo.threads, &needed);
     // Distance from the plane of a centre bone at the joining node: half the way to its image.
     // The bone is on P and not in the limb (P may run through it).
     auto off_plane = [&](int join, const Limb& L, const Vec3& x, Vec3* image_out = nullptr) {

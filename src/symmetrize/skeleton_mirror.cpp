@@ -660,9 +660,10 @@ int SkeletonMirror::refine_end_planes(const MatX3d& V, const std::vector<int>& v
   return turned;
 }
 
-void SkeletonMirror::refine_centre_planes(const MatX3d& V, const std::vector<int>& vertex_bone, int bins, int rounds,
-                                          double max_turn_deg, double root_fraction, int max_bin_vertices,
-                                          int threads) {
+void SkeletonMirror::refine_centre_planes(const MatX3d& V, const std::vector<int>& vertex_bone,
+                                          int bins, int rounds, double max_turn_deg,
+                                          double root_fraction, int max_bin_vertices, int threads,
+                                          const std::vector<char>* needed_nodes) {
   if (bins < 1 || rounds < 1 || !(backbone_length_ > 0)) return;
   const SkeletonGraph& g = *g_;
   const SkeletonCorrespondence& c = *c_;
@@ -699,10 +700,11 @@ void SkeletonMirror::refine_centre_planes(const MatX3d& V, const std::vector<int
 
   // Per bin: `fit_mirror_plane`, started from the planes in `normals`.
   struct BinFit { Vec3 normal = Vec3::Zero(); double offset = 0, s = 0, cost = 0; bool valid = false; };
-  auto fit_bin = [&](const std::vector<Vec3>& normals, int k) {
-    BinFit fit;
+  // A bin's starting plane (zero when the bin cannot be fitted) and its members' mean arc
+  // position: both known before any fit.
+  auto start_of = [&](const std::vector<Vec3>& normals, int k, double* s_mean) {
     const auto& M = members[static_cast<std::size_t>(k)];
-    if (M.size() < 30) return fit;
+    if (M.size() < 30) return Vec3(Vec3::Zero());
     Vec3 w = Vec3::Zero();
     double s_sum = 0;
     for (const PlaneMember& m : M) {
@@ -710,11 +712,16 @@ void SkeletonMirror::refine_centre_planes(const MatX3d& V, const std::vector<int
       w += n.dot(normals[M.front().node]) < 0 ? -n : n;
       s_sum += node_backbone_s_[m.node];
     }
-    if (w.norm() < 1e-12) return fit;
-    w.normalize();
-    const PlaneFit icp = fit_mirror_plane(V, M, tree, w, 0.0, rounds, max_turn_deg);
+    if (s_mean) *s_mean = s_sum / static_cast<double>(M.size());
+    return w.norm() < 1e-12 ? Vec3(Vec3::Zero()) : Vec3(w.normalized());
+  };
+  auto fit_bin = [&](const std::vector<Vec3>& normals, int k) {
+    BinFit fit;
+    const Vec3 w = start_of(normals, k, &fit.s);
+    if (w.norm() == 0.0) return fit;
+    const PlaneFit icp = fit_mirror_plane(V, members[static_cast<std::size_t>(k)], tree, w, 0.0,
+                                          rounds, max_turn_deg);
     fit.normal = icp.normal, fit.offset = icp.offset, fit.cost = icp.cost, fit.valid = true;
-    fit.s = s_sum / static_cast<double>(M.size());
     return fit;
   };
   // Two starting planes, the better fit per bin kept: the limbs' skeleton directions (right
@@ -730,9 +737,37 @@ void SkeletonMirror::refine_centre_planes(const MatX3d& V, const std::vector<int
   // Every (start, bin) fit is independent (each writes its own; the tree is only read): one
   // loop over all of them keeps both threads busy where bins differ in size.
   const std::size_t nb = static_cast<std::size_t>(bins), starts = root_fraction > 0 ? 2 : 1;
+  // Which bins are valid (fitted by either start) and where they lie is known before fitting,
+  // and so is which two of them each node's plane is interpolated from (the loop at the end).
+  std::vector<char> fit_wanted(nb, 1);
+  std::vector<double> s_of(nb, 0.0);
+  std::vector<int> valid_bins;
+  if (needed_nodes) {
+    for (std::size_t k = 0; k < nb; ++k) {
+      const bool a = start_of(skeleton_normals, static_cast<int>(k), &s_of[k]).norm() > 0;
+      const bool b = starts == 2 && start_of(root_normals, static_cast<int>(k), nullptr).norm() > 0;
+      if (a || b) valid_bins.push_back(static_cast<int>(k));
+    }
+    fit_wanted.assign(nb, 0);
+    for (int v = 0; v < g.num_nodes(); ++v) {
+      if (!(*needed_nodes)[static_cast<std::size_t>(v)] || valid_bins.empty()) continue;
+      const double sv = node_backbone_s_[v];
+      if (sv < 0 || node_normal_[v].norm() < 1e-12) continue;
+      if (sv <= s_of[valid_bins.front()])
+        fit_wanted[valid_bins.front()] = 1;
+      else if (sv >= s_of[valid_bins.back()])
+        fit_wanted[valid_bins.back()] = 1;
+      else {
+        std::size_t a = 0;
+        while (s_of[valid_bins[a + 1]] < sv) ++a;
+        fit_wanted[valid_bins[a]] = fit_wanted[valid_bins[a + 1]] = 1;
+      }
+    }
+  }
   std::vector<BinFit> all(starts * nb);
   detail::parallel_for(all.size(), threads, [&](std::size_t t) {
-    all[t] = fit_bin(t < nb ? skeleton_normals : root_normals, static_cast<int>(t % nb));
+    if (fit_wanted[t % nb])
+      all[t] = fit_bin(t < nb ? skeleton_normals : root_normals, static_cast<int>(t % nb));
   });
   std::vector<BinFit> fits(all.begin(), all.begin() + static_cast<std::ptrdiff_t>(nb));
   for (std::size_t k = 0; starts == 2 && k < nb; ++k)
@@ -745,23 +780,36 @@ void SkeletonMirror::refine_centre_planes(const MatX3d& V, const std::vector<int
     bin_normal[k] = fits[k].normal, bin_offset[k] = fits[k].offset, bin_s[k] = fits[k].s;
     valid[k] = fits[k].valid ? 1 : 0;
   }
+  // A valid bin left unfitted still counts where nodes look for the bins around them.
+  for (const int k : valid_bins)
+    if (!fit_wanted[static_cast<std::size_t>(k)])
+      valid[k] = 1, bin_s[k] = s_of[static_cast<std::size_t>(k)];
   // Nodes take the refined plane of the bins around them, linear in backbone arc length.
   std::vector<int> good;
   for (int k = 0; k < bins; ++k)
     if (valid[static_cast<std::size_t>(k)]) good.push_back(k);
   if (good.empty()) return;
-  for (std::size_t a = 1; a < good.size(); ++a)  // consistent signs from bin to bin
-    if (bin_normal[good[a]].dot(bin_normal[good[a - 1]]) < 0) bin_normal[good[a]] = -bin_normal[good[a]], bin_offset[good[a]] = -bin_offset[good[a]];
+  // Consistent signs from bin to bin (within each run of fitted bins: a node's plane comes
+  // from two neighbouring bins, and its reflection does not depend on the common sign).
+  for (std::size_t a = 1; a < good.size(); ++a)
+    if (fit_wanted[good[a]] && fit_wanted[good[a - 1]] &&
+        bin_normal[good[a]].dot(bin_normal[good[a - 1]]) < 0)
+      bin_normal[good[a]] = -bin_normal[good[a]], bin_offset[good[a]] = -bin_offset[good[a]];
   for (int v = 0; v < g.num_nodes(); ++v) {
     const double sv = node_backbone_s_[v];
     if (sv < 0 || node_normal_[v].norm() < 1e-12) continue;
     Vec3 w;
     double offset;
-    if (sv <= bin_s[good.front()]) w = bin_normal[good.front()], offset = bin_offset[good.front()];
-    else if (sv >= bin_s[good.back()]) w = bin_normal[good.back()], offset = bin_offset[good.back()];
-    else {
+    if (sv <= bin_s[good.front()]) {
+      if (!fit_wanted[good.front()]) continue;
+      w = bin_normal[good.front()], offset = bin_offset[good.front()];
+    } else if (sv >= bin_s[good.back()]) {
+      if (!fit_wanted[good.back()]) continue;
+      w = bin_normal[good.back()], offset = bin_offset[good.back()];
+    } else {
       std::size_t a = 0;
       while (bin_s[good[a + 1]] < sv) ++a;
+      if (!fit_wanted[good[a]] || !fit_wanted[good[a + 1]]) continue;
       const double span = bin_s[good[a + 1]] - bin_s[good[a]];
       const double f = span > 0 ? (sv - bin_s[good[a]]) / span : 0.5;
       w = ((1 - f) * bin_normal[good[a]] + f * bin_normal[good[a + 1]]).normalized();

@@ -44,9 +44,14 @@ class SkeletonMirror {
   /// \param max_bin_vertices a bin's plane is fitted to at most this many of its vertices,
   ///        evenly spaced (0 = all); every centre vertex can still be a partner
   /// \param threads bins fitted in parallel (0 = all hardware threads); no effect on the result
-  void refine_centre_planes(const MatX3d& V, const std::vector<int>& vertex_bone, int bins, int rounds,
-                            double max_turn_deg, double root_fraction, int max_bin_vertices = 0,
-                            int threads = 0);
+  /// \param needed_nodes if given (#N flags), only the bins that the planes of these nodes
+  ///        are interpolated from are fitted: those nodes get the planes (up to the normal's
+  ///        sign, which no reflection depends on) of the full refinement, other nodes keep
+  ///        their planes unless both of theirs were fitted
+  void refine_centre_planes(const MatX3d& V, const std::vector<int>& vertex_bone, int bins,
+                            int rounds, double max_turn_deg, double root_fraction,
+                            int max_bin_vertices = 0, int threads = 0,
+                            const std::vector<char>* needed_nodes = nullptr);
 
   /// Turns the mirror plane of each end of the backbone beyond the outermost limb joins (a
   /// head on its neck, a tail) about that end's axis, to where it fits the end's own surface.
