@@ -2,10 +2,12 @@
 // same formula, so the values must agree face by face, not just on average.
 #include <catch2/catch.hpp>
 
+#include <array>
 #include <cmath>
 #include <string>
 #include <vector>
 
+#include "skelsym/core/exceptions.h"
 #include "skelsym/io/mesh_io.h"
 #include "skelsym/mesh/shape_diameter.h"
 #include "support/data_paths.h"
@@ -45,8 +47,9 @@ TEST_CASE("the SDF's own ray caster gives CGAL's values face by face", "[sdf][re
   }
 }
 
-TEST_CASE("the SDF's ray casters agree on a closed tube's known diameter", "[sdf]") {
-  // A cylinder of radius 1 (64 sides), capped: mid-height faces see a diameter of about 2.
+TEST_CASE("SDF of a capped cylinder is its diameter, with either ray caster", "[sdf]") {
+  // A closed cylinder of radius 1, length 10, 64 segments: away from the caps, the inward
+  // rays cross the diameter (the cone's spread adds a few percent at most).
   SurfaceMesh m;
   const int seg = 64, rings = 41;
   m.V.resize(seg * rings + 2, 3);
@@ -80,6 +83,7 @@ TEST_CASE("the SDF's ray casters agree on a closed tube's known diameter", "[sdf
     CHECK(own(k) == Approx(2.0).epsilon(0.05));
     CHECK(own(k) == Approx(ref(k)).epsilon(1e-9));
   }
+  CHECK_THROWS_AS(shape_diameter(m, {static_cast<int>(F.size())}), InvalidInput);
   // Seen from outside (faces reversed), every ray enters the surface where it hits: no value.
   SurfaceMesh flipped = m;
   flipped.F.col(1).swap(flipped.F.col(2));

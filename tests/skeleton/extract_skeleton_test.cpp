@@ -9,7 +9,6 @@
 
 #include "skelsym/core/exceptions.h"
 #include "skelsym/io/mesh_io.h"
-#include "skelsym/mesh/shape_diameter.h"
 #include "skelsym/skeleton/extract_skeleton.h"
 #include "skelsym/skeleton/key_graph.h"
 #include "skelsym/skeleton/mcf_skeleton.h"
@@ -201,37 +200,4 @@ TEST_CASE("the skeleton does not depend on the heap's history", "[skeleton][extr
   CHECK(first.skeleton.positions == second.skeleton.positions);
   CHECK(first.skeleton.edges == second.skeleton.edges);
   CHECK(first.skeleton.samples == second.skeleton.samples);
-}
-
-TEST_CASE("SDF of a capped cylinder is its diameter", "[skeleton][sdf]") {
-  // A closed cylinder of radius 1, length 10, 64 segments: away from the caps, the inward
-  // rays cross the diameter (the cone's spread adds a few percent at most).
-  const int seg = 64, rings = 41;
-  SurfaceMesh m;
-  m.V.resize(seg * rings + 2, 3);
-  for (int r = 0; r < rings; ++r)
-    for (int s = 0; s < seg; ++s) {
-      const double t = 2.0 * M_PI * s / seg;
-      m.V.row(r * seg + s) << std::cos(t), std::sin(t), 10.0 * r / (rings - 1);
-    }
-  m.V.row(seg * rings) << 0, 0, 0;
-  m.V.row(seg * rings + 1) << 0, 0, 10;
-  std::vector<std::array<int, 3>> F;
-  for (int r = 0; r + 1 < rings; ++r)
-    for (int s = 0; s < seg; ++s) {
-      const int a = r * seg + s, b = r * seg + (s + 1) % seg, c = a + seg, d = b + seg;
-      F.push_back({a, b, d});
-      F.push_back({a, d, c});
-    }
-  for (int s = 0; s < seg; ++s) {
-    F.push_back({seg * rings, (s + 1) % seg, s});
-    F.push_back({seg * rings + 1, (rings - 1) * seg + s, (rings - 1) * seg + (s + 1) % seg});
-  }
-  m.F.resize(static_cast<Eigen::Index>(F.size()), 3);
-  for (std::size_t f = 0; f < F.size(); ++f) m.F.row(static_cast<Eigen::Index>(f)) << F[f][0], F[f][1], F[f][2];
-  std::vector<int> middle;
-  for (int s = 0; s < 2 * seg; ++s) middle.push_back(20 * 2 * seg + s);  // faces of one middle ring
-  const Eigen::VectorXd sdf = shape_diameter(m, middle);
-  for (Eigen::Index k = 0; k < sdf.size(); ++k) CHECK(sdf(k) == Approx(2.0).epsilon(0.05));
-  CHECK_THROWS_AS(shape_diameter(m, {static_cast<int>(F.size())}), InvalidInput);
 }
