@@ -19,7 +19,8 @@ namespace skelsym::detail {
 class TriangleBvh {
  public:
   /// Indexes the faces of (V, F) that are not degenerate (their edge vectors' cross product is
-  /// non-zero). V and F are copied; the tree does not refer to them afterwards.
+  /// non-zero) and have finite corners. The corners are copied; the tree does not refer to V
+  /// or F afterwards.
   TriangleBvh(const MatX3d& V, const MatX3i& F);
 
   struct Hit {

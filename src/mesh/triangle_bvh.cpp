@@ -25,8 +25,9 @@ TriangleBvh::TriangleBvh(const MatX3d& V, const MatX3i& F) {
   for (int f = 0; f < F.rows(); ++f) {
     const Vec3 p = V.row(F(f, 0)).transpose(), q = V.row(F(f, 1)).transpose(),
                r = V.row(F(f, 2)).transpose();
-    if ((q - p).cross(r - p).squaredNorm() == 0.0)
-      continue;  // no plane, no hit (CGAL's tree leaves them out too)
+    // No plane, no hit (CGAL's tree leaves such faces out too); nor from a face with a
+    // non-finite corner, which would also poison the boxes above it.
+    if (!((q - p).cross(r - p).squaredNorm() > 0.0) || !(p + q + r).allFinite()) continue;
     const auto i = static_cast<std::size_t>(f);
     ext.centroid[i] = (p + q + r) / 3.0;
     ext.lo[i] = p.cwiseMin(q).cwiseMin(r), ext.hi[i] = p.cwiseMax(q).cwiseMax(r);

@@ -4,6 +4,7 @@
 
 #include <array>
 #include <cmath>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -89,4 +90,20 @@ TEST_CASE("SDF of a capped cylinder is its diameter, with either ray caster", "[
   flipped.F.col(1).swap(flipped.F.col(2));
   const Eigen::VectorXd out = shape_diameter(flipped, middle);
   for (Eigen::Index k = 0; k < out.size(); ++k) CHECK(std::isnan(out(k)));
+}
+
+TEST_CASE("SDF with a non-finite vertex: no value there, the rest unchanged", "[sdf]") {
+  // The library's callers reject NaN meshes first; the ray caster itself must not be poisoned.
+  SurfaceMesh m = read_mesh(shared_data("meshes/cgal/homer.off"));
+  std::vector<int> faces;
+  for (int f = 0; f < m.num_faces(); f += 50) faces.push_back(f);
+  const Eigen::VectorXd before = shape_diameter(m, faces);
+  const int bad = m.F(faces[3], 0);
+  m.V(bad, 1) = std::numeric_limits<double>::quiet_NaN();
+  const Eigen::VectorXd after = shape_diameter(m, faces);
+  CHECK(std::isnan(after(3)));
+  int same = 0;
+  for (Eigen::Index k = 0; k < after.size(); ++k)
+    if (std::isfinite(after(k)) && std::abs(after(k) - before(k)) <= 1e-9 * before(k)) ++same;
+  CHECK(same >= static_cast<int>(after.size()) - 3);  // rays that hit the lost faces may differ
 }
