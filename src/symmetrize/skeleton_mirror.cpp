@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <limits>
+#include <mutex>
 #include <numeric>
 
 #include <Eigen/Geometry>
@@ -597,12 +599,32 @@ int SkeletonMirror::refine_end_planes(const MatX3d& V, const std::vector<int>& v
     for (std::size_t q = 0; q < n_scored; ++q) scored[q] = q * ids.size() / n_scored;
     // How well a mirror fits the end: the trimmed mean squared distance from its vertices'
     // images to its own vertices. `image(i, x)` is the image of vertex ids[i].
-    auto fit = [&](const auto& image) {
-      std::vector<double> d2(scored.size());
-      for (std::size_t q = 0; q < scored.size(); ++q) {
+    //
+    // With `bound`, the scoring stops (+inf) once the score is sure to exceed *bound: at a few
+    // points along the way, the best `cut` − (unscored count) distances so far, summed, are a
+    // lower bound of the trimmed sum (at most that many of the `cut` kept ones are still to
+    // come, each ≥ 0). The relative margin is far above the sums' rounding.
+    auto fit = [&](const auto& image, const std::function<double()>* bound = nullptr) {
+      const std::size_t n = scored.size();
+      const auto cut = static_cast<std::size_t>(0.8 * static_cast<double>(n));
+      std::vector<double> d2(n), seen;
+      std::size_t next_check = n / 2;
+      for (std::size_t q = 0; q < n; ++q) {
         const std::size_t i = scored[q];
         const Vec3 y = image(i, Vec3(V.row(ids[i]).transpose()));
         d2[q] = (V.row(tree.nearest(y)).transpose() - y).squaredNorm();
+        if (bound && q + 1 == next_check) {
+          next_check += (n - next_check + 1) / 2;  // at 1/2, 3/4, 7/8, … of the vertices
+          const std::size_t unseen = n - (q + 1);
+          if (cut <= unseen) continue;
+          const std::size_t k = cut - unseen;
+          seen.assign(d2.begin(), d2.begin() + static_cast<long>(q + 1));
+          std::nth_element(seen.begin(), seen.begin() + static_cast<long>(k - 1), seen.end());
+          const double lower =
+              std::accumulate(seen.begin(), seen.begin() + static_cast<long>(k), 0.0) /
+              static_cast<double>(std::max<std::size_t>(1, cut));
+          if (lower > (*bound)() * (1.0 + 1e-9)) return std::numeric_limits<double>::infinity();
+        }
       }
       return trimmed_mean(d2);
     };
@@ -624,9 +646,23 @@ int SkeletonMirror::refine_end_planes(const MatX3d& V, const std::vector<int>& v
       const double a = kPi * k / steps;
       return Vec3(std::cos(a) * w0 + std::sin(a) * u0);
     };
-    // Each plane's score is computed alone (the tree is only read): in parallel.
+    // Each plane's score is computed alone (the tree is only read): in parallel. A plane whose
+    // score exceeds (1 + near_best) × the lowest cannot be chosen below, so its scoring may
+    // stop as soon as it is sure to exceed (1 + near_best) × the lowest complete score so far
+    // (never below the final lowest). Which planes stop depends on the threads' timing, but
+    // only such planes do: the choice and its score are the same whatever the timing.
+    const double tolerance =
+        std::max(0.0, near_best);  // a negative one would exclude the lowest itself
+    std::mutex lowest_mutex;
+    double lowest_so_far = std::numeric_limits<double>::infinity();
+    const std::function<double()> bound = [&] {
+      const std::lock_guard<std::mutex> lock(lowest_mutex);
+      return (1.0 + tolerance) * lowest_so_far;
+    };
     detail::parallel_for(cost.size(), threads, [&](std::size_t k) {
-      cost[k] = fit(across(normal_at(static_cast<int>(k))));
+      cost[k] = fit(across(normal_at(static_cast<int>(k))), &bound);
+      const std::lock_guard<std::mutex> lock(lowest_mutex);
+      lowest_so_far = std::min(lowest_so_far, cost[k]);
     });
     // A tube (a tail, a neck; generated figures' heads) fits every plane through its axis
     // about equally, and which one it takes decides only how the map turns it about its axis:
@@ -636,7 +672,7 @@ int SkeletonMirror::refine_end_planes(const MatX3d& V, const std::vector<int>& v
     const auto turn = [steps](int k) { return std::min(k, steps - k); };  // in steps from w0
     int chosen = -1;
     for (int k = 0; k < steps; ++k)
-      if (cost[static_cast<std::size_t>(k)] <= (1.0 + near_best) * lowest &&
+      if (cost[static_cast<std::size_t>(k)] <= (1.0 + tolerance) * lowest &&
           (chosen < 0 || turn(k) < turn(chosen)))
         chosen = k;
     const double best = cost[static_cast<std::size_t>(chosen)];
