@@ -1,8 +1,8 @@
 #pragma once
 // A bounding-volume hierarchy over a triangle mesh's faces, for the first hit of a ray. Private:
-// the shape diameter casts ~10^4 rays per call, and CGAL's AABB tree spent about 3 µs on each
-// (half of one symmetrization's CPU time on a 10k-vertex mesh went to the report's SDF); this
-// tree stores its boxes and triangles flat, in traversal order.
+// the shape diameter casts ~10^4 rays per call, and CGAL's AABB tree spent about 4 µs on each
+// (the report's two SDFs were 24% of one symmetrization's CPU time on a 10k-vertex mesh); this
+// tree stores its boxes and triangles flat, in traversal order (about 1 µs per ray there).
 //
 // The triangle test is watertight (Woop, Benthin and Wald, "Watertight ray/triangle
 // intersection", JCGT 2013): both faces sharing an edge compute the same edge function from
@@ -30,8 +30,6 @@ class TriangleBvh {
 
   /// The nearest face hit by the ray origin + t · direction, t > 0, other than `skip_face`.
   [[nodiscard]] Hit first_hit(const Vec3& origin, const Vec3& direction, int skip_face) const;
-
-  [[nodiscard]] std::size_t size() const { return tri_face_.size(); }
 
  private:
   // 32 bytes: boxes in single precision, rounded outwards (the traversal is memory-bound: on

@@ -6,6 +6,7 @@
 #include <limits>
 #include <mutex>
 #include <numeric>
+#include <utility>
 
 #include <Eigen/Geometry>
 
@@ -735,7 +736,11 @@ void SkeletonMirror::refine_centre_planes(const MatX3d& V, const std::vector<int
       }
 
   // Per bin: `fit_mirror_plane`, started from the planes in `normals`.
-  struct BinFit { Vec3 normal = Vec3::Zero(); double offset = 0, s = 0, cost = 0; bool valid = false; };
+  struct BinFit {
+    Vec3 normal = Vec3::Zero();
+    double offset = 0, cost = 0;
+    bool valid = false;
+  };
   // A bin's starting plane (zero when the bin cannot be fitted) and its members' mean arc
   // position: both known before any fit.
   auto start_of = [&](const std::vector<Vec3>& normals, int k, double* s_mean) {
@@ -753,7 +758,7 @@ void SkeletonMirror::refine_centre_planes(const MatX3d& V, const std::vector<int
   };
   auto fit_bin = [&](const std::vector<Vec3>& normals, int k) {
     BinFit fit;
-    const Vec3 w = start_of(normals, k, &fit.s);
+    const Vec3 w = start_of(normals, k, nullptr);
     if (w.norm() == 0.0) return fit;
     const PlaneFit icp = fit_mirror_plane(V, members[static_cast<std::size_t>(k)], tree, w, 0.0,
                                           rounds, max_turn_deg);
@@ -773,33 +778,35 @@ void SkeletonMirror::refine_centre_planes(const MatX3d& V, const std::vector<int
   // Every (start, bin) fit is independent (each writes its own; the tree is only read): one
   // loop over all of them keeps both threads busy where bins differ in size.
   const std::size_t nb = static_cast<std::size_t>(bins), starts = root_fraction > 0 ? 2 : 1;
-  // Which bins are valid (fitted by either start) and where they lie is known before fitting,
-  // and so is which two of them each node's plane is interpolated from (the loop at the end).
-  std::vector<char> fit_wanted(nb, 1);
-  std::vector<double> s_of(nb, 0.0);
-  std::vector<int> valid_bins;
-  if (needed_nodes) {
-    for (std::size_t k = 0; k < nb; ++k) {
-      const bool a = start_of(skeleton_normals, static_cast<int>(k), &s_of[k]).norm() > 0;
-      const bool b = starts == 2 && start_of(root_normals, static_cast<int>(k), nullptr).norm() > 0;
-      if (a || b) valid_bins.push_back(static_cast<int>(k));
-    }
-    fit_wanted.assign(nb, 0);
-    for (int v = 0; v < g.num_nodes(); ++v) {
-      if (!(*needed_nodes)[static_cast<std::size_t>(v)] || valid_bins.empty()) continue;
-      const double sv = node_backbone_s_[v];
-      if (sv < 0 || node_normal_[v].norm() < 1e-12) continue;
-      if (sv <= s_of[valid_bins.front()])
-        fit_wanted[valid_bins.front()] = 1;
-      else if (sv >= s_of[valid_bins.back()])
-        fit_wanted[valid_bins.back()] = 1;
-      else {
-        std::size_t a = 0;
-        while (s_of[valid_bins[a + 1]] < sv) ++a;
-        fit_wanted[valid_bins[a]] = fit_wanted[valid_bins[a + 1]] = 1;
-      }
-    }
+  // Where each bin lies and whether either start can fit it are known before any fit, and so
+  // are the two bins each node's plane is interpolated from.
+  std::vector<double> bin_s(nb, 0.0);
+  std::vector<int> good;
+  for (std::size_t k = 0; k < nb; ++k) {
+    const bool a = start_of(skeleton_normals, static_cast<int>(k), &bin_s[k]).norm() > 0;
+    const bool b = starts == 2 && start_of(root_normals, static_cast<int>(k), nullptr).norm() > 0;
+    if (a || b) good.push_back(static_cast<int>(k));
   }
+  if (good.empty()) return;
+  // Positions in `good` of the bins around arc position sv (the same one twice beyond the ends).
+  auto bracket = [&](double sv) -> std::pair<std::size_t, std::size_t> {
+    if (sv <= bin_s[good.front()]) return {0, 0};
+    if (sv >= bin_s[good.back()]) return {good.size() - 1, good.size() - 1};
+    std::size_t a = 0;
+    while (bin_s[good[a + 1]] < sv) ++a;
+    return {a, a + 1};
+  };
+  auto has_plane = [&](int v) {
+    return node_backbone_s_[v] >= 0 && node_normal_[v].norm() >= 1e-12;
+  };
+  std::vector<char> fit_wanted(nb, needed_nodes ? 0 : 1);
+  if (needed_nodes)
+    for (int v = 0; v < g.num_nodes(); ++v)
+      if ((*needed_nodes)[static_cast<std::size_t>(v)] && has_plane(v)) {
+        const auto [a, b] = bracket(node_backbone_s_[v]);
+        fit_wanted[static_cast<std::size_t>(good[a])] =
+            fit_wanted[static_cast<std::size_t>(good[b])] = 1;
+      }
   std::vector<BinFit> all(starts * nb);
   detail::parallel_for(all.size(), threads, [&](std::size_t t) {
     if (fit_wanted[t % nb])
@@ -809,47 +816,33 @@ void SkeletonMirror::refine_centre_planes(const MatX3d& V, const std::vector<int
   for (std::size_t k = 0; starts == 2 && k < nb; ++k)
     if (all[nb + k].valid && (!fits[k].valid || all[nb + k].cost < fits[k].cost))
       fits[k] = all[nb + k];
-  std::vector<Vec3> bin_normal(static_cast<std::size_t>(bins), Vec3::Zero());
-  std::vector<double> bin_offset(static_cast<std::size_t>(bins), 0.0), bin_s(static_cast<std::size_t>(bins), 0.0);
-  std::vector<char> valid(static_cast<std::size_t>(bins), 0);
-  for (int k = 0; k < bins; ++k) {
-    bin_normal[k] = fits[k].normal, bin_offset[k] = fits[k].offset, bin_s[k] = fits[k].s;
-    valid[k] = fits[k].valid ? 1 : 0;
-  }
-  // A valid bin left unfitted still counts where nodes look for the bins around them.
-  for (const int k : valid_bins)
-    if (!fit_wanted[static_cast<std::size_t>(k)])
-      valid[k] = 1, bin_s[k] = s_of[static_cast<std::size_t>(k)];
-  // Nodes take the refined plane of the bins around them, linear in backbone arc length.
-  std::vector<int> good;
-  for (int k = 0; k < bins; ++k)
-    if (valid[static_cast<std::size_t>(k)]) good.push_back(k);
-  if (good.empty()) return;
+  std::vector<Vec3> bin_normal(nb, Vec3::Zero());
+  std::vector<double> bin_offset(nb, 0.0);
+  for (std::size_t k = 0; k < nb; ++k)
+    bin_normal[k] = fits[k].normal, bin_offset[k] = fits[k].offset;
   // Consistent signs from bin to bin (within each run of fitted bins: a node's plane comes
   // from two neighbouring bins, and its reflection does not depend on the common sign).
   for (std::size_t a = 1; a < good.size(); ++a)
     if (fit_wanted[good[a]] && fit_wanted[good[a - 1]] &&
         bin_normal[good[a]].dot(bin_normal[good[a - 1]]) < 0)
       bin_normal[good[a]] = -bin_normal[good[a]], bin_offset[good[a]] = -bin_offset[good[a]];
+  // Nodes take the refined plane of the bins around them, linear in backbone arc length.
   for (int v = 0; v < g.num_nodes(); ++v) {
+    if (!has_plane(v)) continue;
     const double sv = node_backbone_s_[v];
-    if (sv < 0 || node_normal_[v].norm() < 1e-12) continue;
+    const auto [ia, ib] = bracket(sv);
+    const int ka = good[ia], kb = good[ib];
+    if (!fit_wanted[static_cast<std::size_t>(ka)] || !fit_wanted[static_cast<std::size_t>(kb)])
+      continue;
     Vec3 w;
     double offset;
-    if (sv <= bin_s[good.front()]) {
-      if (!fit_wanted[good.front()]) continue;
-      w = bin_normal[good.front()], offset = bin_offset[good.front()];
-    } else if (sv >= bin_s[good.back()]) {
-      if (!fit_wanted[good.back()]) continue;
-      w = bin_normal[good.back()], offset = bin_offset[good.back()];
+    if (ka == kb) {
+      w = bin_normal[ka], offset = bin_offset[ka];
     } else {
-      std::size_t a = 0;
-      while (bin_s[good[a + 1]] < sv) ++a;
-      if (!fit_wanted[good[a]] || !fit_wanted[good[a + 1]]) continue;
-      const double span = bin_s[good[a + 1]] - bin_s[good[a]];
-      const double f = span > 0 ? (sv - bin_s[good[a]]) / span : 0.5;
-      w = ((1 - f) * bin_normal[good[a]] + f * bin_normal[good[a + 1]]).normalized();
-      offset = (1 - f) * bin_offset[good[a]] + f * bin_offset[good[a + 1]];
+      const double span = bin_s[kb] - bin_s[ka];
+      const double f = span > 0 ? (sv - bin_s[ka]) / span : 0.5;
+      w = ((1 - f) * bin_normal[ka] + f * bin_normal[kb]).normalized();
+      offset = (1 - f) * bin_offset[ka] + f * bin_offset[kb];
     }
     // The reflection does not depend on the normal's sign; the offset is along it.
     node_normal_[v] = w;

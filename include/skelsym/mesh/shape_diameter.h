@@ -21,8 +21,8 @@ namespace skelsym {
 /// (measured: 100% of sampled faces within 1e-9 on camel, man and the armadillo, test
 /// "the SDF's own ray caster gives CGAL's values face by face").
 enum class SdfRayCaster {
-  Bvh,       ///< the library's own bounding-volume hierarchy (default; 3.5–3.9× faster,
-             ///< docs/benchmarks.md)
+  Bvh,       ///< the library's own bounding-volume hierarchy (default; 3.8–4.2× faster at
+             ///< 10k–26k vertices, 2.9× at 104k: docs/benchmarks.md)
   CgalAabb,  ///< CGAL's AABB tree, through CGAL's SDF_calculation (the reference)
 };
 
