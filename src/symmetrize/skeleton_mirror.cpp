@@ -485,6 +485,42 @@ bool SkeletonMirror::reflect_across_body(const Vec3& x, int bone, Vec3& image, E
   return true;
 }
 
+bool SkeletonMirror::reflect_limb_root(const Vec3& x, int bone, double max_ratio, Vec3& image,
+                                       Eigen::Matrix3d* linear) const {
+  if (bone < 0 || !(max_ratio > 0)) return false;
+  const SkeletonGraph& g = *g_;
+  const SkeletonCorrespondence& c = *c_;
+  const Bone& b = bones_->bones.at(static_cast<std::size_t>(bone));
+  const int probe = bone_probe_node(b);
+  const NodeRole role = c.role[probe];
+  if (role != NodeRole::SideA && role != NodeRole::SideB) return false;
+  const int chain = c.node_chain[probe];
+  if (chain < 0 || c.chains[static_cast<std::size_t>(chain)].parent >= 0) return false;
+  const BonePoint bp = closest_on_bone(g, b, x);
+  const int n = b.nodes[static_cast<std::size_t>(bp.segment)];
+  if (c.node_chain[n] != chain || c.node_ratio[n] > max_ratio) return false;
+  const MatchedChain& ch = c.chains[static_cast<std::size_t>(chain)];
+  const int root = role == NodeRole::SideA ? ch.a[0] : ch.b[0];  // a centre node
+  if (node_normal_[root].norm() < 1e-12) return false;
+  const Vec3 w = node_normal_[root].normalized();
+  const Vec3 o = pos(g, root) + node_offset_[root] * w;
+  const Eigen::Matrix3d M = Eigen::Matrix3d::Identity() - 2 * w * w.transpose();
+  image = o + M * (x - o);
+  if (linear) *linear = M;
+  return true;
+}
+
+bool SkeletonMirror::may_pair(int bone, int other_bone) const {
+  const SideChain own = side_chain(*c_, *bones_, bone),
+                  other = side_chain(*c_, *bones_, other_bone);
+  if (own.chain < 0) return false;
+  if (other.chain < 0)
+    return other_bone >= 0 &&
+           c_->role[bone_probe_node(bones_->bones[static_cast<std::size_t>(other_bone)])] ==
+               NodeRole::Centre;
+  return other.chain == own.chain && other.role != own.role;
+}
+
 bool SkeletonMirror::reflect(const Vec3& x, int bone, Vec3& image, Eigen::Matrix3d* linear) const {
   const Local L = local(x, bone);
   if (!L.ok) {

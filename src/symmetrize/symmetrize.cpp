@@ -823,20 +823,33 @@ static SymmetrizeResult symmetrize_with(const SurfaceMesh& mesh, const SkeletonG
   const MatX3d NS = vertex_normals(VS, F);
   MatX3d VR(nv, 3), NR(nv, 3);
   std::vector<char> has_mirror(nv, 0);
-  // Beyond the outermost limb joins (P running into a tail or a neck) a vertex also gets the
-  // body's plane, and keeps the image that lands nearer the surface (docs/symmetrize.md).
+  // Beyond the outermost limb joins (P running into a tail or a neck), and near a limb's
+  // root (shoulders, hips), a vertex also gets the torso's plane, and keeps the image that
+  // lands nearer the surface (docs/symmetrize.md).
   std::unique_ptr<detail::PointTree> surface_tree;
-  if (opt.body_plane_beyond_joins) surface_tree = std::make_unique<detail::PointTree>(VS);
+  if (opt.body_plane_beyond_joins || opt.body_plane_limb_root > 0)
+    surface_tree = std::make_unique<detail::PointTree>(VS);
+  auto gap = [&](const Vec3& p) {
+    return (VS.row(surface_tree->nearest(p)).transpose() - p).norm();
+  };
   detail::parallel_chunks(static_cast<std::size_t>(nv), 1024, opt.threads, [&](std::size_t begin, std::size_t end) {
     for (int v = static_cast<int>(begin); v < static_cast<int>(end); ++v) {
       Vec3 image, body_image;
       Eigen::Matrix3d M, body_M;
       const Vec3 x = VS.row(v).transpose();
-      has_mirror[v] = mirror.reflect(x, w.heaviest[v], image, &M);
-      if (surface_tree && has_mirror[v] && mirror.reflect_across_body(x, w.heaviest[v], body_image, &body_M)) {
-        const double d_own = (VS.row(surface_tree->nearest(image)).transpose() - image).norm();
-        const double d_body = (VS.row(surface_tree->nearest(body_image)).transpose() - body_image).norm();
-        if (d_body < d_own) image = body_image, M = body_M;
+      const int bone = w.heaviest[v];
+      has_mirror[v] = mirror.reflect(x, bone, image, &M);
+      if (has_mirror[v] && opt.body_plane_beyond_joins &&
+          mirror.reflect_across_body(x, bone, body_image, &body_M)) {
+        if (gap(body_image) < gap(image)) image = body_image, M = body_M;
+      } else if (has_mirror[v] &&
+                 mirror.reflect_limb_root(x, bone, opt.body_plane_limb_root, body_image, &body_M)) {
+        // Only onto the torso or the partner limb: a hand resting on the shoulder is not
+        // the shoulder's image.
+        const int near = surface_tree->nearest(body_image);
+        if (mirror.may_pair(bone, w.heaviest[static_cast<std::size_t>(near)]) &&
+            (VS.row(near).transpose() - body_image).norm() < gap(image))
+          image = body_image, M = body_M;
       }
       VR.row(v) = image.transpose();
       NR.row(v) = (M * NS.row(v).transpose()).transpose();

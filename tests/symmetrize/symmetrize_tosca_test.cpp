@@ -67,8 +67,8 @@ TEST_CASE("TOSCA: the symmetric map against ground-truth mirror pairs", "[symmet
                                                    {"horse5", 0.9},
                                                    {"wolf1", 0.9},
                                                    {"wolf0", 0.9},
-                                                   {"david1", 0.79},
-                                                   {"victoria1", 0.81}}) {
+                                                   {"david1", 0.83},
+                                                   {"victoria1", 0.83}}) {
     double violation = 0;
     const SymmetryMapScore s = tosca_score(shape, &violation);
     WARN(shape << ": " << 100 * s.fraction_within << "% within 0.05, mean " << s.mean_error << ", involution violation "
@@ -97,6 +97,27 @@ TEST_CASE("TOSCA: a head turned on its neck gets a mirror plane of its own",
   const SymmetryMapScore straight = victoria1.score(&v0);
   const SymmetryMapScore straight_without = victoria1.score(&v1, without);
   CHECK(straight.fraction_within == straight_without.fraction_within);
+}
+
+TEST_CASE("TOSCA: shoulders and hips take the torso's plane where it lands on the surface",
+          "[symmetrize][tosca]") {
+  // A limb's root belongs to the torso as much as to the limb. Through the limb's frames,
+  // which turn with its pose, david1's shoulders and victoria1's hips were mirrored off;
+  // across the torso's plane, kept where that image lands nearer the surface on the torso or
+  // the partner limb, they are not (measured 2026-12-22: david1 81.5 → 84.7%, victoria1
+  // 83.2 → 84.5% within 0.05; the other 11 shapes within −0.4 to +0.1 points).
+  SymmetrizeOptions limb_frames_only;
+  limb_frames_only.body_plane_limb_root = 0;
+  for (const char* shape : {"david1", "victoria1"}) {
+    const ToscaChain chain(shape);
+    double violation = 0, violation_frames = 0;
+    const SymmetryMapScore with_root = chain.score(&violation);
+    const SymmetryMapScore frames = chain.score(&violation_frames, limb_frames_only);
+    INFO(shape << ": " << 100 * frames.fraction_within << "% -> " << 100 * with_root.fraction_within
+               << "%");
+    CHECK(with_root.fraction_within >= frames.fraction_within + 0.01);
+    CHECK(violation <= 0.05);
+  }
 }
 
 TEST_CASE("TOSCA evaluation, all shapes (report)", "[.tosca-eval]") {

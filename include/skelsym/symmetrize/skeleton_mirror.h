@@ -82,6 +82,19 @@ class SkeletonMirror {
   /// which is right for the tail's own vertices but not for the rump skinned to it.
   bool reflect_across_body(const Vec3& x, int bone, Vec3& image, Eigen::Matrix3d* linear = nullptr) const;
 
+  /// For a point skinned to a side bone of a chain leaving the backbone, within `max_ratio`
+  /// of the chain's arc length from its inner end (a shoulder, a hip, a shoulder blade): its
+  /// image across the torso's plane at that end instead of through the limb's frames. False
+  /// for other points. Such a point belongs to the torso as much as to the limb; the limb's
+  /// frames turn with the limb's pose, the torso's plane does not, and a caller picks the
+  /// image that lands on the surface (TOSCA david1's shoulders, docs/symmetrize.md).
+  bool reflect_limb_root(const Vec3& x, int bone, double max_ratio, Vec3& image,
+                         Eigen::Matrix3d* linear = nullptr) const;
+
+  /// Whether a point skinned to `other_bone` can be the mirror partner of one skinned to side
+  /// bone `bone`: `other_bone` is a centre bone or on the same matched chain's other side.
+  [[nodiscard]] bool may_pair(int bone, int other_bone) const;
+
   /// Refines, per matched chain, how side A's vertices map onto side B, on the surface: first
   /// the twist of the side-B frames about the chain's axis (the angle, of `steps` evenly
   /// spaced, at which the trimmed mean distance from the images of side A's vertices to side

@@ -119,6 +119,11 @@ struct SymmetrizeOptions {
   /// image nearer the surface (false: the bone's own plane, which turns with a tail bent
   /// sideways and sends the rump around its root astray; docs/symmetrize.md).
   bool body_plane_beyond_joins = true;
+  /// A vertex skinned to a limb chain within this fraction of the chain's arc length from
+  /// the backbone (shoulders, hips) is also reflected across the torso's plane where the limb
+  /// joins, and takes the image nearer the surface (0 = only through the limb's frames;
+  /// docs/symmetrize.md).
+  double body_plane_limb_root = 0.2;
   /// Per matched chain, search the twist of one side's frames about the chain's axis among
   /// this many angles, kept where it brings side A's mirrored vertices closer to side B's
   /// surface by more than `chain_twist_min_gain` (trimmed mean distance; 0 or 1 = off;
