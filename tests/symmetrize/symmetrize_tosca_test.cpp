@@ -48,11 +48,11 @@ SymmetryMapScore tosca_score(const std::string& shape, double* violation) {
 }  // namespace
 
 TEST_CASE("TOSCA: the symmetric map against ground-truth mirror pairs", "[symmetrize][tosca][slow]") {
-  // Measured (docs/benchmarks.md, 2026-12-15): ≥ 90% within 0.05 on 11 of the 13 shapes
-  // (david0 96.7%, michael0 95.5%, victoria0 96.7%, cat0 98.4%, cat1 94.3%, dog0 97.7%,
-  // centaur0 96.2%, horse0 94.8%, horse5 93.9%, wolf1 90.8%, wolf0 90.7%); short of the
-  // issue's 90%: david1 81.5%, victoria1 83.2% (75.0% and 83.2% before the backbone's ends got
-  // planes of their own: david1's head is turned on its neck, and kept the torso's plane).
+  // Measured (docs/benchmarks.md, 2026-12-22): ≥ 90% within 0.05 on 11 of the 13 shapes
+  // (david0 96.7%, michael0 95.4%, victoria0 96.8%, cat0 98.4%, cat1 94.3%, dog0 97.8%,
+  // centaur0 95.9%, horse0 94.8%, horse5 93.8%, wolf1 90.9%, wolf0 90.7%); short of the
+  // issue's 90%: david1 84.7%, victoria1 84.5% (81.5% and 83.2% before limb roots got the
+  // torso's plane, 75.0% and 83.2% before the backbone's ends got planes of their own).
   // This asserts the 90% where it holds, the others a little below what they reach, and a
   // near-involution.
   for (const auto& [shape, within] :
