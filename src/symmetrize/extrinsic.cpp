@@ -1,8 +1,8 @@
 #include "skelsym/symmetrize/extrinsic.h"
+#include "../detail/rigid_fit.h"
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
-#include <Eigen/SVD>
 
 #include <algorithm>
 #include <cmath>
@@ -55,21 +55,6 @@ MirrorPlane fit_once(const MatX3d& V, const std::vector<int>& m, const std::vect
   if (p.normal(axis) < 0) p.normal = -p.normal;
   p.point = mid / total;
   return p;
-}
-
-// Rotation taking the centred point set P onto Q best (Kabsch), det = +1.
-Eigen::Matrix3d best_rotation(const std::vector<Vec3>& P, const std::vector<Vec3>& Q, Vec3& p_mean, Vec3& q_mean) {
-  p_mean.setZero();
-  q_mean.setZero();
-  for (std::size_t k = 0; k < P.size(); ++k) p_mean += P[k], q_mean += Q[k];
-  p_mean /= static_cast<double>(P.size());
-  q_mean /= static_cast<double>(Q.size());
-  Eigen::Matrix3d H = Eigen::Matrix3d::Zero();
-  for (std::size_t k = 0; k < P.size(); ++k) H += (P[k] - p_mean) * (Q[k] - q_mean).transpose();
-  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(H, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  Eigen::Matrix3d D = Eigen::Matrix3d::Identity();
-  D(2, 2) = (svd.matrixV() * svd.matrixU().transpose()).determinant() < 0 ? -1.0 : 1.0;
-  return svd.matrixV() * D * svd.matrixU().transpose();
 }
 
 }  // namespace
@@ -175,7 +160,7 @@ ExtrinsicResult extrinsic_symmetrize(const SurfaceMesh& mesh, const std::vector<
           P.push_back(X.row(i).transpose());
           Q.push_back(plane.reflect(X.row(m[i]).transpose()));
         }
-        Eigen::Quaterniond full(best_rotation(P, Q, p_mean, q_mean));
+        Eigen::Quaterniond full(detail::best_rotation(P, Q, p_mean, q_mean));
         if (parent[b] != -1) {
           // Limb bones turn their axis only (swing, no twist): the twist of a near-cylinder
           // about its own axis is set by the map's jitter, and differing twists of

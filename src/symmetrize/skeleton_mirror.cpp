@@ -14,8 +14,9 @@
 #include "skelsym/skeleton/skeleton_paths.h"
 #include "../detail/parallel.h"
 
-#include "../detail/point_tree.h"
 #include <Eigen/Eigenvalues>
+#include "../detail/point_tree.h"
+#include "../detail/rigid_fit.h"
 
 namespace skelsym {
 namespace {
@@ -528,8 +529,116 @@ bool SkeletonMirror::reflect(const Vec3& x, int bone, Vec3& image, Eigen::Matrix
     if (linear) linear->setIdentity();
     return false;
   }
+  // A centre point (L.chain < 0) reads nothing of the chains', which refine_chain_ends may
+  // be setting meanwhile (symmetrize runs it beside the torso's planes).
+  const auto ch = static_cast<std::size_t>(L.chain);
+  if (L.chain >= 0 && L.ratio >= end_ratio_ && ch < end_moved_.size() && end_moved_[ch]) {
+    const Eigen::Matrix3d& R = end_R_[ch];
+    const Vec3& t = end_t_[ch];
+    if (L.side_a) {
+      image = R * image_of(L, x, linear) + t;
+      if (linear) *linear = R * *linear;
+    } else {
+      // The inverse: undo the motion, then map back as before.
+      const Vec3 x0 = R.transpose() * (x - t);
+      const Local L0 = local(x0, bone);
+      if (!L0.ok) {
+        image = image_of(L, x, linear);
+        return true;
+      }
+      image = image_of(L0, x0, linear);
+      if (linear) *linear = *linear * R.transpose();
+    }
+    return true;
+  }
   image = image_of(L, x, linear);
   return true;
+}
+
+int SkeletonMirror::refine_chain_ends(const MatX3d& V, const std::vector<int>& vertex_bone,
+                                      double min_ratio, int rounds, double min_gain, int threads) {
+  const SkeletonCorrespondence& c = *c_;
+  const std::size_t nc = c.chains.size();
+  end_R_.assign(nc, Eigen::Matrix3d::Identity());
+  end_t_.assign(nc, Vec3::Zero());
+  end_moved_.assign(nc, 0);
+  end_ratio_ = min_ratio;
+  if (rounds < 1 || !(min_ratio < 1.0) || static_cast<std::size_t>(V.rows()) != vertex_bone.size())
+    return 0;
+  // Side B's surface a little below the outer part too (an image may land there); only bones
+  // reaching that far are looked at.
+  const double reach = min_ratio - 0.1;
+  std::vector<char> outer_bone(bones_->bones.size(), 0);
+  for (std::size_t b = 0; b < bones_->bones.size(); ++b)
+    for (const int n : bones_->bones[b].nodes) outer_bone[b] |= c.node_ratio[n] >= reach;
+  std::vector<std::vector<int>> on_a(nc), on_b(nc);
+  for (int v = 0; v < static_cast<int>(V.rows()); ++v) {
+    const int bone = vertex_bone[static_cast<std::size_t>(v)];
+    if (bone < 0 || !outer_bone[static_cast<std::size_t>(bone)]) continue;
+    const SideChain sc = side_chain(c, *bones_, bone);
+    if (sc.chain < 0) continue;
+    (sc.role == NodeRole::SideA ? on_a : on_b)[static_cast<std::size_t>(sc.chain)].push_back(v);
+  }
+  // Chains are independent: each sets only its own entries.
+  detail::parallel_for(nc, threads, [&](std::size_t ch) {
+    // Side A's outer vertices (about 500 at most, evenly spaced; 1500 gave the same TOSCA
+    // scores) and their images so far.
+    std::vector<Vec3> P;
+    const std::size_t stride = std::max<std::size_t>(1, on_a[ch].size() / 500);
+    for (std::size_t i = 0; i < on_a[ch].size(); i += stride) {
+      const int v = on_a[ch][i];
+      const Vec3 x = V.row(v).transpose();
+      const Local L = local(x, vertex_bone[static_cast<std::size_t>(v)]);
+      if (L.ok && L.ratio >= min_ratio) P.push_back(image_of(L, x));
+    }
+    std::vector<int> target;
+    for (const int v : on_b[ch]) {
+      const Local L = local(V.row(v).transpose(), vertex_bone[static_cast<std::size_t>(v)]);
+      if (L.ok && L.ratio >= reach) target.push_back(v);
+    }
+    if (P.size() < 50 || target.size() < 50) return;
+    const detail::PointTree tree(V, target);
+    Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
+    Vec3 t = Vec3::Zero();
+    double base = 0, best = std::numeric_limits<double>::infinity();
+    Eigen::Matrix3d best_R = R;
+    Vec3 best_t = t;
+    std::vector<std::pair<double, std::size_t>> residual(P.size());
+    std::vector<Vec3> Q(P.size()), Y, Z;
+    std::vector<int> partner(P.size()), last_partner;
+    for (int round = 0; round <= rounds; ++round) {
+      for (std::size_t i = 0; i < P.size(); ++i) {
+        const Vec3 y = R * P[i] + t;
+        partner[i] = tree.nearest(y);
+        Q[i] = V.row(partner[i]).transpose();
+        residual[i] = {(Q[i] - y).squaredNorm(), i};
+      }
+      std::sort(residual.begin(), residual.end());
+      const std::size_t keep = std::max<std::size_t>(10, 4 * residual.size() / 5);
+      double cost = 0;
+      for (std::size_t r = 0; r < keep; ++r) cost += std::sqrt(residual[r].first);
+      cost /= static_cast<double>(keep);
+      if (round == 0) base = cost;
+      if (cost < best) best = cost, best_R = R, best_t = t;
+      // The same partners as last round: the fit below would give this motion again, and so
+      // would every later round.
+      if (round == rounds || partner == last_partner) break;
+      last_partner = partner;
+      // Kabsch on the kept pairs: the rigid motion taking R P + t onto Q best.
+      Y.clear(), Z.clear();
+      for (std::size_t r = 0; r < keep; ++r) {
+        const std::size_t i = residual[r].second;
+        Y.push_back(R * P[i] + t), Z.push_back(Q[i]);
+      }
+      Vec3 pm, qm;
+      const Eigen::Matrix3d dR = detail::best_rotation(Y, Z, pm, qm);
+      R = dR * R;
+      t = dR * (t - pm) + qm;
+    }
+    if (best < (1.0 - min_gain) * base)
+      end_R_[ch] = best_R, end_t_[ch] = best_t, end_moved_[ch] = 1;
+  });
+  return static_cast<int>(std::count(end_moved_.begin(), end_moved_.end(), 1));
 }
 
 Vec3 SkeletonMirror::image_of(const Local& L, const Vec3& x, Eigen::Matrix3d* linear) {

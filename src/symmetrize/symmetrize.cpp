@@ -631,11 +631,13 @@ static SymmetrizeResult symmetrize_with(const SurfaceMesh& mesh, const SkeletonG
   detail::check_symmetrize_inputs(mesh, skeleton, "symmetrize");
   if (opt.neighbours < 1 || opt.thickness_bins < 1 || opt.bone_tolerance < 0 ||
       opt.pairing_rounds < 1 || opt.wide_pairing_rounds < 0 || opt.augmenting_path_pairs < 0 ||
-      opt.chain_shift_steps < 0 || !(opt.chain_shift_max >= 0 && opt.chain_shift_max < 0.5))
+      opt.chain_shift_steps < 0 || !(opt.chain_shift_max >= 0 && opt.chain_shift_max < 0.5) ||
+      opt.chain_end_rounds < 0 || !(opt.chain_end_ratio >= 0 && opt.chain_end_ratio < 1) ||
+      !(opt.chain_end_min_gain >= 0 && opt.chain_end_min_gain < 1))
     throw InvalidInput(
         "symmetrize: neighbours, thickness_bins and pairing_rounds must be >= 1, bone_tolerance, "
-        "wide_pairing_rounds, augmenting_path_pairs and chain_shift_steps >= 0, chain_shift_max in "
-        "[0, 0.5)");
+        "wide_pairing_rounds, augmenting_path_pairs, chain_shift_steps and chain_end_rounds >= 0, "
+        "chain_shift_max in [0, 0.5), chain_end_ratio and chain_end_min_gain in [0, 1)");
   if (opt.remove_unused) {
     // Remove first, then average the trimmed shape (ids from here on are the trimmed ones).
     Stopwatch unused_clock;
@@ -806,6 +808,9 @@ static SymmetrizeResult symmetrize_with(const SurfaceMesh& mesh, const SkeletonG
   auto chain_fits = [&] {
     mirror.refine_chains(VS, w.heaviest, opt.chain_twist_steps, opt.chain_twist_min_gain,
                          opt.chain_shift_steps, opt.chain_shift_max, opt.threads);
+    // The outer ends (hands, feet) after their chains' twists and shifts, which they start from.
+    mirror.refine_chain_ends(VS, w.heaviest, opt.chain_end_ratio, opt.chain_end_rounds,
+                             opt.chain_end_min_gain, opt.threads);
   };
   std::future<void> chains_done;
   if (side_threads) chains_done = std::async(std::launch::async, chain_fits);

@@ -166,3 +166,32 @@ TEST_CASE("KIDS: the symmetric map is a near-involution that agrees with the gro
   CHECK(r.involution_violation < 0.8 * w.involution_violation);
   CHECK(s.fraction_within >= sw.fraction_within - 0.01);
 }
+
+TEST_CASE("TOSCA michael1: hands get a rigid refinement onto their partner",
+          "[symmetrize][tosca][real][slow]") {
+  // A chain's one twist cannot follow a wrist turned on its own, and michael1's hands (a
+  // quarter of its 52k vertices) were mirrored off their partner's surface: half of the
+  // vertices not in mutual pairs were on the hands (581 of 1,167). Each chain's outer fifth
+  // now gets a rigid motion by trimmed ICP onto the partner's surface (measured 2026-12-22:
+  // the hands' trimmed mean distance 0.41 → 0.33, 266 of them left over, violation 2.22 →
+  // 1.60%, 80.9 → 81.3% within 0.05).
+  const SurfaceMesh mesh = read_mesh(shared_data("meshes/tosca_full/michael1.off"));
+  const std::vector<int> gt =
+      read_tosca_full_sym(shared_data("meshes/tosca_full/michael.sym"), mesh.num_vertices());
+  const BackboneResult b =
+      detect_backbone(extract_skeleton(mesh).skeleton, BackboneOptions::recommended());
+  SymmetrizeOptions rigid_chains;
+  rigid_chains.chain_end_rounds = 0;
+  const SymmetrizeResult with_ends = symmetrize(mesh, b.skeleton, b.path, b.pairs);
+  const SymmetrizeResult without = symmetrize(mesh, b.skeleton, b.path, b.pairs, rigid_chains);
+  const SymmetryMapScore s =
+      score_symmetric_map(with_ends.mesh, with_ends.symmetric_map, pairs_from_map(gt, 10));
+  const SymmetryMapScore s0 =
+      score_symmetric_map(without.mesh, without.symmetric_map, pairs_from_map(gt, 10));
+  WARN("michael1: violation " << 100 * without.involution_violation << "% -> "
+                              << 100 * with_ends.involution_violation << "%, within 0.05 "
+                              << 100 * s0.fraction_within << "% -> " << 100 * s.fraction_within
+                              << "%");
+  CHECK(with_ends.involution_violation < 0.85 * without.involution_violation);
+  CHECK(s.fraction_within >= s0.fraction_within);
+}

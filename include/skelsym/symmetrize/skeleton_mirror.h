@@ -116,6 +116,15 @@ class SkeletonMirror {
   int refine_chains(const MatX3d& V, const std::vector<int>& vertex_bone, int steps,
                     double min_gain, int shift_steps = 0, double max_shift = 0.0, int threads = 0);
 
+  /// Refines, per matched chain, the map of its outer part (chain ratio ≥ `min_ratio`: a
+  /// hand, a foot) by a rigid motion of side A's images onto side B's surface (trimmed
+  /// iterative closest point, `rounds` at most), kept when it lowers the trimmed mean distance
+  /// by more than `min_gain`. Side B's points take the inverse motion, so the map stays an
+  /// involution. Call after refine_chains.
+  /// \return the number of chains given a motion
+  int refine_chain_ends(const MatX3d& V, const std::vector<int>& vertex_bone, double min_ratio,
+                        int rounds, double min_gain, int threads = 0);
+
   /// Local mirror-plane normal at each backbone node (in backbone order).
   [[nodiscard]] const std::vector<Vec3>& backbone_normals() const { return plane_normal_; }
 
@@ -150,6 +159,12 @@ class SkeletonMirror {
   std::vector<std::vector<double>> arclength_a_, arclength_b_;     // per chain, cumulative
   std::vector<double> twist_;                                      // per chain, radians (B's frames)
   std::vector<double> shift_;  // per chain: A's ratio r maps to B's 1 − (1 − r)(1 − shift)
+  // Per chain, the motion y ↦ R y + t of side A's images from chain ratio end_ratio_ on
+  // (identity: none); side B's points take its inverse.
+  double end_ratio_ = 2.0;
+  std::vector<Eigen::Matrix3d> end_R_;
+  std::vector<Vec3> end_t_;
+  std::vector<char> end_moved_;
 };
 
 }  // namespace skelsym

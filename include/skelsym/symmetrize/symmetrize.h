@@ -67,9 +67,10 @@ struct SymmetrizeOptions {
   /// Further rounds for the reported `symmetric_map` only, with 2K, 4K, … neighbours and
   /// partners within `max_offset` both ways: where the two sides are sampled differently, a
   /// left-over vertex's nearest left-over images lie beyond the first K. Vertices not in
-  /// mutual pairs with 0 / 4 extra rounds: KIDS 12.3% / 4.0%, CGAL man.off 11.4% / 5.6%
+  /// mutual pairs with 0 / 4 extra rounds: KIDS 12.3% / 4.0%, CGAL man.off 11.4% / 5.6%; a
+  /// fifth (up to 32K) pairs the dense hands of TOSCA michael1 refined to 100k vertices
   /// (docs/symmetrize.md). The output shape does not depend on them.
-  int wide_pairing_rounds = 4;
+  int wide_pairing_rounds = 5;
   /// Then, for the reported map too, the vertices still left over are paired along
   /// augmenting paths: a left-over takes a plausible partner (among the 2K nearest images,
   /// within `max_offset` both ways) whose partner takes another, and so on, until another
@@ -121,7 +122,8 @@ struct SymmetrizeOptions {
   bool body_plane_beyond_joins = true;
   /// A vertex skinned to a limb chain within this fraction of the chain's arc length from
   /// the backbone (shoulders, hips) is also reflected across the torso's plane where the limb
-  /// joins, and takes the image nearer the surface (0 = only through the limb's frames;
+  /// joins, and takes that image when it lands nearer the surface than the limb's, on a
+  /// vertex of a centre bone or of the partner chain (0 = only through the limb's frames;
   /// docs/symmetrize.md).
   double body_plane_limb_root = 0.2;
   /// Per matched chain, search the twist of one side's frames about the chain's axis among
@@ -137,6 +139,15 @@ struct SymmetrizeOptions {
   /// 95.5%, victoria1 80.3 → 83.2%, david1 69.6 → 75.0% (docs/symmetrize.md).
   int chain_shift_steps = 12;
   double chain_shift_max = 0.15;
+  /// Then the outer part of each matched chain (chain ratio ≥ `chain_end_ratio`: a hand, a
+  /// foot, which the chain's one twist does not turn with a wrist's own turn) gets a rigid
+  /// motion of side A's images onto side B's surface, by trimmed iterative closest point
+  /// (`chain_end_rounds` at most; 0 = off), kept where it lowers their mean distance to the
+  /// surface by more than `chain_end_min_gain` (SkeletonMirror::refine_chain_ends;
+  /// docs/symmetrize.md).
+  double chain_end_ratio = 0.8;
+  int chain_end_rounds = 20;
+  double chain_end_min_gain = 0.1;
   LaplacianOptions laplacian;  ///< w_L = 0.6
   /// Rounds of local smoothing where faces came out flipped (0 = leave them).
   int untangle_rounds = 10;
