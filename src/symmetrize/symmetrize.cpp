@@ -801,8 +801,9 @@ static SymmetrizeResult symmetrize_with(const SurfaceMesh& mesh, const SkeletonG
   clock.restart();
   const SkeletonGraph& S1 = r.skeleton.skeleton;
   SkeletonMirror mirror(S1, c, r.bones);
-  // The limb chains' twists and shifts and the torso's planes read and set disjoint parts of
-  // the mirror (side frames, twists and shifts; centre normals and offsets): with helper
+  // The limb chains' twists, shifts and end motions and the torso's planes read and set
+  // disjoint parts of the mirror (side frames, twists, shifts and end motions; centre normals
+  // and offsets; the end planes reflect centre points only): with helper
   // threads they run side by side, which fills the gaps each leaves (a few bins, a few chains
   // of unequal size).
   auto chain_fits = [&] {
