@@ -49,12 +49,12 @@ SymmetryMapScore tosca_score(const std::string& shape, double* violation) {
 
 TEST_CASE("TOSCA: the symmetric map against ground-truth mirror pairs", "[symmetrize][tosca][slow]") {
   // Measured (docs/benchmarks.md, 2026-12-22): ≥ 90% within 0.05 on 11 of the 13 shapes
-  // (david0 96.7%, michael0 95.4%, victoria0 96.8%, cat0 98.4%, cat1 94.3%, dog0 97.8%,
-  // centaur0 95.9%, horse0 94.8%, horse5 93.8%, wolf1 90.9%, wolf0 90.7%); short of the
-  // issue's 90%: david1 84.7%, victoria1 84.5% (81.5% and 83.2% before limb roots got the
-  // torso's plane, 75.0% and 83.2% before the backbone's ends got planes of their own).
-  // This asserts the 90% where it holds, the others a little below what they reach, and a
-  // near-involution.
+  // (david0 97.1%, michael0 95.7%, victoria0 96.8%, cat0 98.5%, cat1 94.4%, dog0 97.8%,
+  // centaur0 96.1%, horse0 94.9%, horse5 93.8%, wolf1 91.0%, wolf0 90.8%); short of the
+  // issue's 90%: david1 85.0%, victoria1 84.9% (81.5% and 83.2% before limb roots got the
+  // torso's plane and hands a rigid refinement, 75.0% and 83.2% before the backbone's ends got
+  // planes of their own). This asserts the 90% where it holds, the others a little below what
+  // they reach, and a near-involution.
   for (const auto& [shape, within] :
        std::vector<std::pair<std::string, double>>{{"david0", 0.9},
                                                    {"michael0", 0.9},
@@ -145,8 +145,8 @@ TEST_CASE("KIDS: the symmetric map is a near-involution that agrees with the gro
   WARN("KIDS: " << 100 * s.fraction_within << "% within 0.05, involution violation " << 100 * r.involution_violation << "%");
   CHECK(involution_violation(r.symmetric_map) == Approx(r.involution_violation));
   CHECK(r.involution_violation <= 0.05);
-  // 88.3% (87.0% before the backbone's ends got planes of their own); pairing implausible
-  // partners too gave 85.5%.
+  // 89.4% (88.0% before the chain ends' rigid refinement, 87.0% before the backbone's ends
+  // got planes of their own); pairing implausible partners too gave 85.5%.
   CHECK(s.fraction_within >= 0.87);
   // The wide rounds and the augmenting paths complete the reported map only: the averaging's
   // targets, and so the output shape, are those of the local rounds.
