@@ -477,9 +477,14 @@ bool SkeletonMirror::reflect_across_body(const Vec3& x, int bone, Vec3& image, E
   const std::vector<int>& P = c.backbone;
   const int first = P[static_cast<std::size_t>(body_first_)], last = P[static_cast<std::size_t>(body_last_)];
   const int at = sv < node_backbone_s_[first] ? first : sv > node_backbone_s_[last] ? last : -1;
-  if (at < 0 || node_normal_[at].norm() < 1e-12) return false;
-  const Vec3 w = node_normal_[at].normalized();
-  const Vec3 o = pos(g, at) + node_offset_[at] * w;
+  return at >= 0 && reflect_across_node(at, x, image, linear);
+}
+
+bool SkeletonMirror::reflect_across_node(int node, const Vec3& x, Vec3& image,
+                                         Eigen::Matrix3d* linear) const {
+  if (node_normal_[node].norm() < 1e-12) return false;
+  const Vec3 w = node_normal_[node].normalized();
+  const Vec3 o = pos(*g_, node) + node_offset_[node] * w;
   const Eigen::Matrix3d M = Eigen::Matrix3d::Identity() - 2 * w * w.transpose();
   image = o + M * (x - o);
   if (linear) *linear = M;
@@ -501,14 +506,8 @@ bool SkeletonMirror::reflect_limb_root(const Vec3& x, int bone, double max_ratio
   const int n = b.nodes[static_cast<std::size_t>(bp.segment)];
   if (c.node_chain[n] != chain || c.node_ratio[n] > max_ratio) return false;
   const MatchedChain& ch = c.chains[static_cast<std::size_t>(chain)];
-  const int root = role == NodeRole::SideA ? ch.a[0] : ch.b[0];  // a centre node
-  if (node_normal_[root].norm() < 1e-12) return false;
-  const Vec3 w = node_normal_[root].normalized();
-  const Vec3 o = pos(g, root) + node_offset_[root] * w;
-  const Eigen::Matrix3d M = Eigen::Matrix3d::Identity() - 2 * w * w.transpose();
-  image = o + M * (x - o);
-  if (linear) *linear = M;
-  return true;
+  return reflect_across_node(role == NodeRole::SideA ? ch.a[0] : ch.b[0], x, image,
+                             linear);  // a centre node
 }
 
 bool SkeletonMirror::may_pair(int bone, int other_bone) const {

@@ -143,6 +143,8 @@ class SkeletonMirror {
   /// x's image through L (and, if asked, the linear part of that map).
   [[nodiscard]] static Vec3 image_of(const Local& L, const Vec3& x,
                                      Eigen::Matrix3d* linear = nullptr);
+  /// x's image across the mirror plane of centre node `node` (false: it has none).
+  bool reflect_across_node(int node, const Vec3& x, Vec3& image, Eigen::Matrix3d* linear) const;
   void planes_from_limb_roots(const MatX3d& V, const std::vector<int>& vertex_bone, double root_fraction);
 
   const SkeletonGraph* g_;
