@@ -605,6 +605,7 @@ int SkeletonMirror::refine_chain_ends(const MatX3d& V, const std::vector<int>& v
     std::vector<std::pair<double, std::size_t>> residual(P.size());
     std::vector<Vec3> Q(P.size()), Y, Z;
     std::vector<int> partner(P.size()), last_partner;
+    std::vector<std::size_t> kept, last_kept;
     for (int round = 0; round <= rounds; ++round) {
       for (std::size_t i = 0; i < P.size(); ++i) {
         const Vec3 y = R * P[i] + t;
@@ -614,25 +615,23 @@ int SkeletonMirror::refine_chain_ends(const MatX3d& V, const std::vector<int>& v
       }
       std::sort(residual.begin(), residual.end());
       const std::size_t keep = std::max<std::size_t>(10, 4 * residual.size() / 5);
+      kept.resize(keep);
       double cost = 0;
-      for (std::size_t r = 0; r < keep; ++r) cost += std::sqrt(residual[r].first);
+      for (std::size_t r = 0; r < keep; ++r)
+        cost += std::sqrt(residual[r].first), kept[r] = residual[r].second;
       cost /= static_cast<double>(keep);
       if (round == 0) base = cost;
       if (cost < best) best = cost, best_R = R, best_t = t;
-      // The same partners as last round: the fit below would give this motion again, and so
-      // would every later round.
-      if (round == rounds || partner == last_partner) break;
-      last_partner = partner;
-      // Kabsch on the kept pairs: the rigid motion taking R P + t onto Q best.
+      // The motion is fitted to the kept pairs alone (from P, not from the last motion): the
+      // same pairs as last round give the same motion, and so every later round.
+      if (round == rounds || (partner == last_partner && kept == last_kept)) break;
+      last_partner = partner, last_kept = kept;
+      // Kabsch: the rigid motion taking the kept P onto their Q best.
       Y.clear(), Z.clear();
-      for (std::size_t r = 0; r < keep; ++r) {
-        const std::size_t i = residual[r].second;
-        Y.push_back(R * P[i] + t), Z.push_back(Q[i]);
-      }
+      for (const std::size_t i : kept) Y.push_back(P[i]), Z.push_back(Q[i]);
       Vec3 pm, qm;
-      const Eigen::Matrix3d dR = detail::best_rotation(Y, Z, pm, qm);
-      R = dR * R;
-      t = dR * (t - pm) + qm;
+      R = detail::best_rotation(Y, Z, pm, qm);
+      t = qm - R * pm;
     }
     if (best < (1.0 - min_gain) * base)
       end_R_[ch] = best_R, end_t_[ch] = best_t, end_moved_[ch] = 1;
