@@ -33,6 +33,14 @@ struct ToscaChain {
     backbone = detect_backbone(extract_skeleton(mesh).skeleton, BackboneOptions::recommended());
   }
 
+  // A full-resolution shape with a dense ground truth (TOSCA-full's .sym), every 10th pair.
+  ToscaChain(const std::string& mesh_path, const std::string& sym_path) {
+    mesh = read_mesh(shared_data(mesh_path));
+    ground_truth =
+        pairs_from_map(read_tosca_full_sym(shared_data(sym_path), mesh.num_vertices()), 10);
+    backbone = detect_backbone(extract_skeleton(mesh).skeleton, BackboneOptions::recommended());
+  }
+
   SymmetryMapScore score(double* violation, const SymmetrizeOptions& options = {}) const {
     const SymmetrizeResult r =
         symmetrize(mesh, backbone.skeleton, backbone.path, backbone.pairs, options);
@@ -175,23 +183,15 @@ TEST_CASE("TOSCA michael1: hands get a rigid refinement onto their partner",
   // now gets a rigid motion by trimmed ICP onto the partner's surface (measured 2026-12-22:
   // the hands' trimmed mean distance 0.41 → 0.33, 266 of them left over, violation 2.22 →
   // 1.60%, 80.9 → 81.3% within 0.05).
-  const SurfaceMesh mesh = read_mesh(shared_data("meshes/tosca_full/michael1.off"));
-  const std::vector<int> gt =
-      read_tosca_full_sym(shared_data("meshes/tosca_full/michael.sym"), mesh.num_vertices());
-  const BackboneResult b =
-      detect_backbone(extract_skeleton(mesh).skeleton, BackboneOptions::recommended());
+  const ToscaChain michael1("meshes/tosca_full/michael1.off", "meshes/tosca_full/michael.sym");
   SymmetrizeOptions rigid_chains;
   rigid_chains.chain_end_rounds = 0;
-  const SymmetrizeResult with_ends = symmetrize(mesh, b.skeleton, b.path, b.pairs);
-  const SymmetrizeResult without = symmetrize(mesh, b.skeleton, b.path, b.pairs, rigid_chains);
-  const SymmetryMapScore s =
-      score_symmetric_map(with_ends.mesh, with_ends.symmetric_map, pairs_from_map(gt, 10));
-  const SymmetryMapScore s0 =
-      score_symmetric_map(without.mesh, without.symmetric_map, pairs_from_map(gt, 10));
-  WARN("michael1: violation " << 100 * without.involution_violation << "% -> "
-                              << 100 * with_ends.involution_violation << "%, within 0.05 "
-                              << 100 * s0.fraction_within << "% -> " << 100 * s.fraction_within
-                              << "%");
-  CHECK(with_ends.involution_violation < 0.85 * without.involution_violation);
+  double violation = 0, violation_without = 0;
+  const SymmetryMapScore s = michael1.score(&violation);
+  const SymmetryMapScore s0 = michael1.score(&violation_without, rigid_chains);
+  WARN("michael1: violation " << 100 * violation_without << "% -> " << 100 * violation
+                              << "%, within 0.05 " << 100 * s0.fraction_within << "% -> "
+                              << 100 * s.fraction_within << "%");
+  CHECK(violation < 0.85 * violation_without);
   CHECK(s.fraction_within >= s0.fraction_within);
 }
