@@ -938,6 +938,17 @@ static SymmetrizeResult symmetrize_with(const SurfaceMesh& mesh, const SkeletonG
   const std::vector<double> sdf1 = region_sdf(r.mesh, tips, opt.threads);
   const std::vector<double> sdf0 = sdf_before.valid() ? sdf_before.get() : region_sdf(mesh, tips, opt.threads);
   r.symmetric_map = reported_map.valid() ? reported_map.get() : pairing.complete(opt.threads);
+  if (opt.refine_map) {
+    Stopwatch refine_clock;
+    MapRefinementOptions mo = opt.map_refinement;
+    mo.threads = opt.threads;
+    MapRefinementResult refined = refine_symmetric_map(mesh, r.symmetric_map, mo);
+    r.symmetric_map = std::move(refined.map);
+    r.map_landmarks_sampled = refined.landmarks_sampled;
+    r.map_landmarks_kept = refined.landmarks_kept;
+    r.map_refined_vertices = refined.changed;
+    r.seconds.map_refinement = refine_clock.seconds();
+  }
   int violations = 0;
   for (int i = 0; i < nv; ++i)
     if (r.symmetric_map[r.symmetric_map[i]] != i) ++violations;

@@ -15,6 +15,7 @@
 #include "skelsym/skeleton/bones.h"
 #include "skelsym/skeleton/skeleton_graph.h"
 #include "skelsym/symmetrize/laplacian.h"
+#include "skelsym/symmetrize/map_refinement.h"
 #include "skelsym/symmetrize/skeleton_correspondence.h"
 #include "skelsym/symmetrize/skeleton_symmetrization.h"
 #include "skelsym/symmetrize/skinning.h"
@@ -153,6 +154,12 @@ struct SymmetrizeOptions {
   int untangle_rounds = 10;
   /// Skip the Laplacian averaging (output = M_S, the skinned shape).
   bool skeleton_only = false;
+  /// Refine the reported `symmetric_map` by geodesic consistency on the input surface
+  /// (map_refinement.h). Off by default for its cost: 2 × 96 shortest-path searches over the
+  /// mesh (TOSCA 5k: +2.3 to +7.7 points within 0.05, docs/symmetrize.md). The output shape
+  /// does not depend on it. `--refine-map`
+  bool refine_map = false;
+  MapRefinementOptions map_refinement;  ///< its `threads` is replaced by `threads`
   /// Threads for the independent parts (the tip regions' SDF, the torso bins' planes, the
   /// chains' twists, the vertex correspondence); 0 = all hardware threads. Every part writes
   /// per-item results, so the output is the same, byte for byte, for any count (tested).
@@ -171,6 +178,7 @@ struct PairMeasure {
 
 struct SymmetrizeTimings {
   double unused = 0, correspondence = 0, skinning = 0, reflection = 0, deformation = 0, measures = 0, total = 0;
+  double map_refinement = 0;  ///< part of `measures` (0 unless `refine_map`)
 };
 
 /// The output and what was done.
@@ -185,6 +193,8 @@ struct SymmetrizeResult {
   /// Entry i: the output vertex mirroring vertex i.
   std::vector<int> symmetric_map;
   double involution_violation = 0;  ///< fraction of i with symmetric_map[symmetric_map[i]] ≠ i
+  /// With `refine_map`: landmark pairs sampled and kept, and the vertices whose image changed.
+  int map_landmarks_sampled = 0, map_landmarks_kept = 0, map_refined_vertices = 0;
   int constrained_vertices = 0;     ///< vertices with a kept correspondence constraint
   int untangled_faces = 0;          ///< faces flipped by the deformation, before untangling
   SkeletonCorrespondence correspondence;

@@ -1,0 +1,288 @@
+#include "skelsym/symmetrize/map_refinement.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <queue>
+
+#include <Eigen/Geometry>
+#include <string>
+
+#include "../detail/parallel.h"
+#include "skelsym/core/exceptions.h"
+
+namespace skelsym {
+namespace {
+
+constexpr float kUnreached = std::numeric_limits<float>::infinity();
+
+// A weighted graph in compressed rows.
+struct Graph {
+  std::vector<int> start, to;  // neighbours of v: to[start[v] .. start[v + 1])
+  std::vector<double> length;
+};
+
+Graph make_graph(int n, const std::vector<std::array<int, 2>>& edges, const MatX3d& V) {
+  Graph g;
+  g.start.assign(static_cast<std::size_t>(n) + 1, 0);
+  for (const auto& e : edges) ++g.start[e[0] + 1], ++g.start[e[1] + 1];
+  for (int v = 0; v < n; ++v) g.start[v + 1] += g.start[v];
+  g.to.resize(g.start[n]);
+  g.length.resize(g.start[n]);
+  std::vector<int> fill(g.start.begin(), g.start.end() - 1);
+  for (const auto& e : edges) {
+    const double l = (V.row(e[0]) - V.row(e[1])).norm();
+    g.to[fill[e[0]]] = e[1], g.length[fill[e[0]]++] = l;
+    g.to[fill[e[1]]] = e[0], g.length[fill[e[1]]++] = l;
+  }
+  return g;
+}
+
+// The mesh's edges, and its edges plus the diagonal across each edge's two triangles. Shortest
+// paths over edges alone overestimate geodesics by up to 15% and in directions fixed by the
+// triangulation; the diagonals cut that to a few %, which is what lets distances tell a vertex
+// from its neighbour (measured on TOSCA: docs/symmetrize.md).
+void mesh_graphs(const SurfaceMesh& mesh, Graph& edges_only, Graph& with_diagonals) {
+  const int n = mesh.num_vertices();
+  struct HalfEdge {
+    std::uint64_t key;
+    int opposite;
+  };
+  std::vector<HalfEdge> h;
+  h.reserve(static_cast<std::size_t>(mesh.num_faces()) * 3);
+  for (int f = 0; f < mesh.num_faces(); ++f)
+    for (int k = 0; k < 3; ++k) {
+      const int a = mesh.F(f, k), b = mesh.F(f, (k + 1) % 3);
+      if (a == b) continue;
+      const auto lo = static_cast<std::uint64_t>(std::min(a, b)), hi = static_cast<std::uint64_t>(std::max(a, b));
+      h.push_back({lo << 32 | hi, mesh.F(f, (k + 2) % 3)});
+    }
+  std::sort(h.begin(), h.end(), [](const HalfEdge& x, const HalfEdge& y) {
+    return x.key != y.key ? x.key < y.key : x.opposite < y.opposite;
+  });
+  std::vector<std::array<int, 2>> edges, diagonals;
+  for (std::size_t i = 0; i < h.size();) {
+    std::size_t j = i;
+    while (j < h.size() && h[j].key == h[i].key) ++j;
+    edges.push_back({static_cast<int>(h[i].key >> 32), static_cast<int>(h[i].key & 0xffffffffu)});
+    // Only across a manifold edge, between two distinct apexes.
+    if (j - i == 2 && h[i].opposite != h[i + 1].opposite) diagonals.push_back({h[i].opposite, h[i + 1].opposite});
+    i = j;
+  }
+  edges_only = make_graph(n, edges, mesh.V);
+  diagonals.insert(diagonals.end(), edges.begin(), edges.end());
+  with_diagonals = make_graph(n, diagonals, mesh.V);
+}
+
+void shortest_paths(const Graph& g, int source, std::vector<double>& d, float* out) {
+  const int n = static_cast<int>(g.start.size()) - 1;
+  d.assign(static_cast<std::size_t>(n), std::numeric_limits<double>::infinity());
+  using Item = std::pair<double, int>;
+  std::priority_queue<Item, std::vector<Item>, std::greater<>> q;
+  d[source] = 0;
+  q.push({0.0, source});
+  while (!q.empty()) {
+    const auto [dv, v] = q.top();
+    q.pop();
+    if (dv > d[v]) continue;
+    for (int e = g.start[v]; e < g.start[v + 1]; ++e) {
+      const double nd = dv + g.length[e];
+      if (nd < d[g.to[e]]) d[g.to[e]] = nd, q.push({nd, g.to[e]});
+    }
+  }
+  for (int v = 0; v < n; ++v) out[v] = std::isfinite(d[v]) ? static_cast<float>(d[v]) : kUnreached;
+}
+
+// Vertices within `rings` edge rings of `seed`, in breadth-first order (deterministic).
+void rings_around(const Graph& g, int seed, int rings, std::vector<int>& out, std::vector<int>& mark, int stamp) {
+  out.clear();
+  out.push_back(seed);
+  mark[seed] = stamp;
+  std::size_t begin = 0;
+  for (int r = 0; r < rings; ++r) {
+    const std::size_t end = out.size();
+    for (std::size_t i = begin; i < end; ++i)
+      for (int e = g.start[out[i]]; e < g.start[out[i] + 1]; ++e)
+        if (mark[g.to[e]] != stamp) mark[g.to[e]] = stamp, out.push_back(g.to[e]);
+    begin = end;
+  }
+}
+
+struct Candidate {
+  double cost;
+  int i, k;  // i <= k
+};
+
+bool candidate_less(const Candidate& a, const Candidate& b) {
+  return a.cost != b.cost ? a.cost < b.cost : a.i != b.i ? a.i < b.i : a.k < b.k;
+}
+
+}  // namespace
+
+MapRefinementResult refine_symmetric_map(const SurfaceMesh& mesh, const std::vector<int>& map,
+                                         const MapRefinementOptions& opt) {
+  const int n = mesh.num_vertices();
+  if (static_cast<int>(map.size()) != n)
+    throw InvalidInput("refine_symmetric_map: the map has " + std::to_string(map.size()) + " entries, the mesh " +
+                       std::to_string(n) + " vertices");
+  for (const int m : map)
+    if (m < 0 || m >= n) throw InvalidInput("refine_symmetric_map: map entry " + std::to_string(m) + " out of range");
+  if (opt.landmarks < 1 || opt.rings < 0 || opt.leftover_rings < 0 || !(opt.sigma > 0))
+    throw InvalidInput("refine_symmetric_map: landmarks ≥ 1, rings ≥ 0 and sigma > 0 expected");
+  double area = 0;
+  for (int f = 0; f < mesh.num_faces(); ++f)
+    area += 0.5 * (mesh.V.row(mesh.F(f, 1)) - mesh.V.row(mesh.F(f, 0)))
+                      .cross(mesh.V.row(mesh.F(f, 2)) - mesh.V.row(mesh.F(f, 0)))
+                      .norm();
+  if (!(area > 0)) throw InvalidInput("refine_symmetric_map: the mesh has no area");
+  const double sigma = opt.sigma * std::sqrt(area);
+
+  // 1. Landmark pairs: farthest-point samples (Euclidean, which is enough to spread them) among
+  // the map's mutual pairs; each sample's partner counts as sampled too.
+  std::vector<int> mutual;
+  for (int v = 0; v < n; ++v)
+    if (map[map[v]] == v) mutual.push_back(v);
+  if (mutual.empty()) throw InvalidInput("refine_symmetric_map: the map has no mutual pair");
+  std::vector<double> nearest(mutual.size(), std::numeric_limits<double>::infinity());
+  Vec3 centroid = Vec3::Zero();
+  for (const int v : mutual) centroid += mesh.V.row(v).transpose();
+  centroid /= static_cast<double>(mutual.size());
+  std::vector<std::array<int, 2>> landmark;
+  int next = -1;
+  double far = -1;
+  for (std::size_t i = 0; i < mutual.size(); ++i) {
+    const double d = (mesh.V.row(mutual[i]).transpose() - centroid).norm();
+    if (d > far) far = d, next = static_cast<int>(i);
+  }
+  while (static_cast<int>(landmark.size()) < opt.landmarks && next >= 0) {
+    const int a = mutual[next], b = map[a];
+    landmark.push_back({a, b});
+    next = -1, far = 0;
+    for (std::size_t i = 0; i < mutual.size(); ++i) {
+      const Vec3 p = mesh.V.row(mutual[i]).transpose();
+      nearest[i] = std::min({nearest[i], (p - mesh.V.row(a).transpose()).norm(), (p - mesh.V.row(b).transpose()).norm()});
+      if (nearest[i] > far) far = nearest[i], next = static_cast<int>(i);
+    }
+  }
+  MapRefinementResult out;
+  out.landmarks_sampled = static_cast<int>(landmark.size());
+
+  // 2. Distances from both members of every pair (landmark-major: row 2l from a, 2l + 1 from a').
+  Graph edges, graph;
+  mesh_graphs(mesh, edges, graph);
+  const std::size_t L = landmark.size(), nn = static_cast<std::size_t>(n);
+  std::vector<float> from(2 * L * nn);
+  detail::parallel_for(2 * L, opt.threads, [&](std::size_t s) {
+    std::vector<double> scratch;
+    shortest_paths(graph, landmark[s / 2][s % 2], scratch, from.data() + s * nn);
+  });
+
+  // 3. Pruning: a pair (a, a') agrees with pair (b, b') when d(a, b) ≈ d(a', b'). The pair
+  // that agrees least on average is dropped, again, while that mean exceeds the tolerance.
+  auto disagreement = [sigma](double x, double y) {
+    return std::isfinite(x) && std::isfinite(y) ? std::abs(x - y) / (0.5 * (x + y) + sigma) : 0.0;
+  };
+  std::vector<char> alive(L, 1);
+  std::size_t kept = L;
+  while (kept > std::max<std::size_t>(1, L / 3)) {
+    std::size_t worst = L;
+    double worst_mean = -1;
+    for (std::size_t k = 0; k < L; ++k) {
+      if (!alive[k]) continue;
+      double sum = 0;
+      for (std::size_t l = 0; l < L; ++l)
+        if (alive[l] && l != k)
+          sum += disagreement(from[2 * k * nn + landmark[l][0]], from[(2 * k + 1) * nn + landmark[l][1]]);
+      const double mean = sum / static_cast<double>(kept - 1);
+      if (mean > worst_mean) worst_mean = mean, worst = k;
+    }
+    if (worst_mean <= opt.prune_tolerance) break;
+    alive[worst] = 0;
+    --kept;
+  }
+  out.landmarks_kept = static_cast<int>(kept);
+  // Vertex-major copy of the kept pairs' distances: D[v][2j] from a_j, D[v][2j + 1] from a'_j.
+  const std::size_t K = kept;
+  std::vector<float> D(2 * K * nn);
+  {
+    std::size_t j = 0;
+    for (std::size_t k = 0; k < L; ++k) {
+      if (!alive[k]) continue;
+      for (std::size_t v = 0; v < nn; ++v) {
+        D[v * 2 * K + 2 * j] = from[2 * k * nn + v];
+        D[v * 2 * K + 2 * j + 1] = from[(2 * k + 1) * nn + v];
+      }
+      ++j;
+    }
+  }
+  std::vector<float>().swap(from);
+
+  // 4. The cost of pairing v with w: the mean weighted disagreement of d(v, a_j) with d(w, a'_j)
+  // and of d(v, a'_j) with d(w, a_j). It is symmetric in v and w, so one greedy matching of the
+  // candidates gives mutual pairs.
+  auto cost = [&](int v, int w) {
+    const float* dv = D.data() + static_cast<std::size_t>(v) * 2 * K;
+    const float* dw = D.data() + static_cast<std::size_t>(w) * 2 * K;
+    double sum = 0;
+    int terms = 0;
+    for (std::size_t j = 0; j < K; ++j)
+      for (int s = 0; s < 2; ++s) {
+        const double x = dv[2 * j + s], y = dw[2 * j + 1 - s];
+        if (!std::isfinite(x) || !std::isfinite(y)) continue;
+        sum += std::abs(x - y) / (0.5 * (x + y) + sigma);
+        ++terms;
+      }
+    return terms > 0 ? sum / terms : std::numeric_limits<double>::infinity();
+  };
+  std::vector<int> mate(nn, -1), best(map);
+  // Candidates of the vertices `who` among those within `rings` of their current image that
+  // `allowed` accepts; `best` keeps each vertex's cheapest.
+  auto match = [&](const std::vector<int>& who, int rings, const std::vector<char>* allowed) {
+    std::vector<std::vector<Candidate>> per(who.size());
+    detail::parallel_chunks(who.size(), 256, opt.threads, [&](std::size_t begin, std::size_t end) {
+      std::vector<int> ring, mark(nn, -1);
+      for (std::size_t q = begin; q < end; ++q) {
+        const int v = who[q];
+        rings_around(edges, map[v], rings, ring, mark, static_cast<int>(q));
+        double lowest = std::numeric_limits<double>::infinity();
+        for (const int w : ring) {
+          if (allowed && !(*allowed)[w]) continue;
+          const double c = cost(v, w);
+          if (!std::isfinite(c)) continue;
+          per[q].push_back({c, std::min(v, w), std::max(v, w)});
+          if (c < lowest) lowest = c, best[v] = w;
+        }
+      }
+    });
+    std::vector<Candidate> all;
+    for (const auto& p : per) all.insert(all.end(), p.begin(), p.end());
+    std::sort(all.begin(), all.end(), candidate_less);
+    for (const Candidate& c : all)
+      if (mate[c.i] < 0 && mate[c.k] < 0) mate[c.i] = c.k, mate[c.k] = c.i;
+  };
+  std::vector<int> everyone(nn);
+  for (int v = 0; v < n; ++v) everyone[v] = v;
+  match(everyone, opt.rings, nullptr);
+  // The vertices left over are matched among themselves over a wider neighbourhood.
+  std::vector<int> left;
+  std::vector<char> free(nn, 0);
+  for (int v = 0; v < n; ++v)
+    if (mate[v] < 0) left.push_back(v), free[v] = 1;
+  const std::vector<int> first_best = best;
+  if (!left.empty() && opt.leftover_rings > 0) match(left, opt.leftover_rings, &free);
+  out.map.resize(nn);
+  int violations = 0;
+  for (int v = 0; v < n; ++v) {
+    // Still unmatched: the cheapest image of the first round (a one-way entry).
+    out.map[v] = mate[v] >= 0 ? mate[v] : first_best[v];
+    if (out.map[v] != map[v]) ++out.changed;
+  }
+  for (int v = 0; v < n; ++v)
+    if (out.map[out.map[v]] != v) ++violations;
+  out.involution_violation = static_cast<double>(violations) / n;
+  return out;
+}
+
+}  // namespace skelsym

@@ -1,0 +1,83 @@
+// The symmetric map's refinement by geodesic consistency (map_refinement.h), against TOSCA's
+// ground-truth mirror pairs (error = geodesic distance / √area, counted within 0.05).
+#include <catch2/catch.hpp>
+
+#include <string>
+#include <vector>
+
+#include "skelsym/backbone/backbone.h"
+#include "skelsym/core/exceptions.h"
+#include "skelsym/io/mesh_io.h"
+#include "skelsym/skeleton/extract_skeleton.h"
+#include "skelsym/symmetrize/map_refinement.h"
+#include "skelsym/symmetrize/symmetrize.h"
+#include "support/data_paths.h"
+#include "support/symmetry_eval.h"
+
+using namespace skelsym;
+using namespace skelsym::test;
+
+TEST_CASE("refine_symmetric_map rejects maps that do not fit the mesh", "[symmetrize][map-refinement]") {
+  const SurfaceMesh mesh = read_mesh(shared_data("meshes/tosca_5k/cat0.off"));
+  std::vector<int> map(static_cast<std::size_t>(mesh.num_vertices()));
+  for (int v = 0; v < mesh.num_vertices(); ++v) map[v] = v;
+  std::vector<int> short_map(map.begin(), map.end() - 1);
+  CHECK_THROWS_AS(refine_symmetric_map(mesh, short_map), InvalidInput);
+  std::vector<int> bad = map;
+  bad[3] = mesh.num_vertices();
+  CHECK_THROWS_AS(refine_symmetric_map(mesh, bad), InvalidInput);
+  bad[3] = -1;
+  CHECK_THROWS_AS(refine_symmetric_map(mesh, bad), InvalidInput);
+  // No mutual pair to take landmarks from.
+  std::vector<int> shifted = map;
+  for (int v = 0; v < mesh.num_vertices(); ++v) shifted[v] = (v + 1) % mesh.num_vertices();
+  CHECK_THROWS_AS(refine_symmetric_map(mesh, shifted), InvalidInput);
+  MapRefinementOptions none;
+  none.landmarks = 0;
+  CHECK_THROWS_AS(refine_symmetric_map(mesh, map, none), InvalidInput);
+}
+
+TEST_CASE("TOSCA: the geodesic refinement brings the symmetric map closer to the ground truth",
+          "[symmetrize][map-refinement][tosca]") {
+  // Measured 2026-12-22 (docs/symmetrize.md): david1 85.0 → 92.3%, victoria1 84.9 → 88.1%,
+  // cat1 94.4 → 95.9% within 0.05; involution violations 3.4%, 4.2%, 3.3%. The output shape
+  // does not depend on the map's refinement.
+  for (const auto& [shape, gain] : std::vector<std::pair<std::string, double>>{
+           {"david1", 0.05}, {"victoria1", 0.02}, {"cat1", 0.005}}) {
+    INFO(shape);
+    const std::string base = shared_data("meshes/tosca_5k/" + shape);
+    const SurfaceMesh mesh = read_mesh(base + ".off");
+    const auto truth = read_tosca_5k_pairs(base, mesh.num_vertices());
+    const BackboneResult b = detect_backbone(extract_skeleton(mesh).skeleton, BackboneOptions::recommended());
+    SymmetrizeOptions refined;
+    refined.refine_map = true;
+    const SymmetrizeResult plain = symmetrize(mesh, b.skeleton, b.path, b.pairs);
+    const SymmetrizeResult r = symmetrize(mesh, b.skeleton, b.path, b.pairs, refined);
+    CHECK(r.mesh.V == plain.mesh.V);
+    const double before = score_symmetric_map(plain.mesh, plain.symmetric_map, truth).fraction_within;
+    const double after = score_symmetric_map(r.mesh, r.symmetric_map, truth).fraction_within;
+    WARN(shape << ": " << 100 * before << "% -> " << 100 * after << "% within 0.05, violation "
+               << 100 * r.involution_violation << "%, " << r.map_landmarks_kept << " of " << r.map_landmarks_sampled
+               << " landmark pairs kept, " << r.map_refined_vertices << " images changed");
+    CHECK(after >= before + gain);
+    CHECK(r.involution_violation <= 0.05);
+    CHECK(r.map_landmarks_kept >= r.map_landmarks_sampled / 3);
+    CHECK(r.map_landmarks_kept < r.map_landmarks_sampled);  // some disagree: the pruning acts
+  }
+}
+
+TEST_CASE("the geodesic refinement does not depend on the number of threads", "[symmetrize][map-refinement]") {
+  const std::string base = shared_data("meshes/tosca_5k/david1");
+  const SurfaceMesh mesh = read_mesh(base + ".off");
+  const BackboneResult b = detect_backbone(extract_skeleton(mesh).skeleton, BackboneOptions::recommended());
+  const SymmetrizeResult r = symmetrize(mesh, b.skeleton, b.path, b.pairs);
+  MapRefinementOptions one;
+  one.threads = 1;
+  const MapRefinementResult r1 = refine_symmetric_map(mesh, r.symmetric_map, one);
+  MapRefinementOptions three;
+  three.threads = 3;
+  const MapRefinementResult r3 = refine_symmetric_map(mesh, r.symmetric_map, three);
+  CHECK(r1.map == r3.map);
+  CHECK(r1.landmarks_kept == r3.landmarks_kept);
+  CHECK(r1.changed > 0);
+}
