@@ -943,10 +943,24 @@ static SymmetrizeResult symmetrize_with(const SurfaceMesh& mesh, const SkeletonG
     MapRefinementOptions mo = opt.map_refinement;
     mo.threads = opt.threads;
     MapRefinementResult refined = refine_symmetric_map(mesh, r.symmetric_map, mo);
-    r.symmetric_map = std::move(refined.map);
     r.map_landmarks_sampled = refined.landmarks_sampled;
     r.map_landmarks_kept = refined.landmarks_kept;
-    r.map_refined_vertices = refined.changed;
+    // Its neighbourhoods are edge rings, so on a dense mesh they are small and more vertices
+    // are left without a mutual partner (michael1 refined to 100k vertices: 4.5% → 8.4%).
+    // A refined map that is further from an involution than 5% and than the map it started
+    // from is not used.
+    int before = 0;
+    for (int i = 0; i < nv; ++i)
+      if (r.symmetric_map[r.symmetric_map[i]] != i) ++before;
+    if (refined.involution_violation > std::max(0.05, static_cast<double>(before) / nv)) {
+      r.warnings.push_back(
+          "the geodesic map refinement left " +
+          std::to_string(static_cast<int>(std::lround(100 * refined.involution_violation))) +
+          "% of the vertices without a mutual partner; the unrefined map is reported");
+    } else {
+      r.symmetric_map = std::move(refined.map);
+      r.map_refined_vertices = refined.changed;
+    }
     r.seconds.map_refinement = refine_clock.seconds();
   }
   int violations = 0;

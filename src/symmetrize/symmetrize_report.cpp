@@ -111,6 +111,10 @@ void write_symmetrize_report(const std::string& path, const SymmetrizeResult& r,
   doc["constrained_vertices"] = r.constrained_vertices;
   doc["untangled_faces"] = r.untangled_faces;
   doc["involution_violation"] = r.involution_violation;
+  if (options.refine_map)
+    doc["map_refinement"] = {{"landmarks_sampled", r.map_landmarks_sampled},
+                             {"landmarks_kept", r.map_landmarks_kept},
+                             {"changed_vertices", r.map_refined_vertices}};
   doc["deformation_solver"] = r.laplacian.solver;
   doc["options"] = {{"w_L", options.laplacian.w_L},
                     {"bone_tolerance", options.bone_tolerance},
@@ -136,9 +140,14 @@ void write_symmetrize_report(const std::string& path, const SymmetrizeResult& r,
                     {"pairing_rounds", options.pairing_rounds},
                     {"wide_pairing_rounds", options.wide_pairing_rounds},
                     {"augmenting_path_pairs", options.augmenting_path_pairs}};
-  json seconds = {{"unused", r.seconds.unused}, {"correspondence", r.seconds.correspondence}, {"skinning", r.seconds.skinning},
-                  {"reflection", r.seconds.reflection},         {"deformation", r.seconds.deformation},
-                  {"measures", r.seconds.measures},             {"symmetrize", r.seconds.total}};
+  json seconds = {{"unused", r.seconds.unused},
+                  {"correspondence", r.seconds.correspondence},
+                  {"skinning", r.seconds.skinning},
+                  {"reflection", r.seconds.reflection},
+                  {"deformation", r.seconds.deformation},
+                  {"measures", r.seconds.measures},
+                  {"map_refinement", r.seconds.map_refinement},
+                  {"symmetrize", r.seconds.total}};
   if (extrinsic) {
     const ExtrinsicResult& e = *extrinsic;
     const Vec3& p = e.plane.point;  // input coordinates, like every point of the report

@@ -111,6 +111,20 @@ expect 0 "symmetrize on a proxy skeleton" -- "$tool" "$mesh" -o "$work/px.off" -
 grep -q "seconds: skeleton [0-9.]* (proxy)," "$work/out.txt" && passes=$((passes+1)) || { echo "FAIL the summary does not say proxy"; fails=$((fails+1)); }
 expect 0 "symmetrize on the full mesh" -- "$tool" "$mesh" -o "$work/fm.off" --proxy-above-faces 0
 grep -q "(proxy)" "$work/out.txt" && { echo "FAIL the summary says proxy for the full mesh"; fails=$((fails+1)); } || passes=$((passes+1))
+# The map's geodesic refinement changes the reported map, not the mesh.
+expect 0 "--refine-map" -- "$tool" "$mesh" -o "$work/rm.off" --report "$work/rm.json" --refine-map -q
+cmp -s "$work/rm.off" "$work/out1.off" && passes=$((passes+1)) || { echo "FAIL --refine-map changed the mesh"; fails=$((fails+1)); }
+python3 - "$work" <<'PY' && passes=$((passes+1)) || fails=$((fails+1))
+import json, os, sys
+d = json.load(open(os.path.join(sys.argv[1], "rm.json")))
+m = d["map_refinement"]
+assert 0 < m["landmarks_kept"] <= m["landmarks_sampled"], m
+assert d["seconds"]["map_refinement"] > 0 and d["involution_violation"] <= 0.05, d["involution_violation"]
+s = d["symmetric_map"]
+assert all(0 <= x < len(s) for x in s)
+assert "map_refinement" not in json.load(open(os.path.join(sys.argv[1], "r1.json")))
+PY
+expect 1 "--refine-map in copy mode" -- "$tool" "$mesh" -o "$work/x.off" --mode copy --refine-map
 expect 1 "--extrinsic in copy mode" -- "$tool" "$mesh" -o "$work/x.off" --mode copy --extrinsic
 expect 2 "--steps negative" -- "$tool" "$mesh" -o "$work/x.off" --steps -1
 expect 2 "bad mode" -- "$tool" "$mesh" -o "$work/x.off" --mode sideways

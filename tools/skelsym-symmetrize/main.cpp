@@ -84,6 +84,9 @@ int main(int argc, char** argv) {
                "keep unused segments (a lateral part with no partner, an extra branch on one limb) instead "
                "of removing them with their surface");
   sg->add_flag("--skeleton-only", opt.skeleton_only, "skinning only, no Laplacian averaging");
+  sg->add_flag("--refine-map", opt.refine_map,
+               "refine the reported symmetric map by geodesic consistency (better on posed shapes; "
+               "costs about as much as the rest of the symmetrization, docs/symmetrize.md)");
   sg->add_flag("!--plain-average", opt.radial_average,
                "average the two sides' positions plainly (the paper), not radially about the bone");
   auto* xg = app.add_option_group("Extrinsic", "after averaging: straighten the pose into a plane symmetry (SIS Figs. 1, 9)");
@@ -114,6 +117,7 @@ int main(int argc, char** argv) {
       throw InvalidInput("--skeleton-out is for average mode (copy mode does not edit the skeleton)");
     copt.from = parse_copy_source(from);
     if (copy && (extrinsic || steps > 0)) throw InvalidInput("--extrinsic and --steps are for average mode");
+    if (copy && opt.refine_map) throw InvalidInput("--refine-map is for average mode");
     if (!(eopt.rounds >= 1)) throw InvalidInput("--extrinsic-rounds must be at least 1");
     // OUT.stepK.EXT for K = 1..steps (zero-padded to a common width).
     auto step_path = [&](int k) {
