@@ -236,7 +236,36 @@ MapRefinementResult refine_symmetric_map(const SurfaceMesh& mesh, const std::vec
       }
     return terms > 0 ? sum / terms : std::numeric_limits<double>::infinity();
   };
+  // Where each vertex's search is centred: its current image, or with `descent_steps` the
+  // local minimum of the cost reached from there by steps to the cheapest neighbour, so that
+  // the neighbourhood searched is not fixed in edges (a dense mesh's 3 rings are a small
+  // patch).
+  std::vector<int> centre(map);
+  if (opt.descent_steps > 0) {
+    const double reach = opt.descent_radius * std::sqrt(area);
+    detail::parallel_chunks(nn, 1024, opt.threads, [&](std::size_t begin, std::size_t end) {
+      for (std::size_t q = begin; q < end; ++q) {
+        const int v = static_cast<int>(q);
+        int c = map[v];
+        double cc = cost(v, c);
+        for (int step = 0; step < opt.descent_steps; ++step) {
+          int next = c;
+          double nc = cc;
+          for (int e = edges.start[c]; e < edges.start[c + 1]; ++e) {
+            const int w = edges.to[e];
+            const double x = cost(v, w);
+            if (x < nc || (x == nc && w < next && next != c)) nc = x, next = w;
+          }
+          if (next == c || (mesh.V.row(next) - mesh.V.row(map[v])).norm() > reach) break;
+          c = next, cc = nc;
+        }
+        centre[v] = c;
+      }
+    });
+  }
   std::vector<int> mate(nn, -1), best(map);
+  std::vector<double> best_cost(nn, std::numeric_limits<double>::infinity());
+  bool second_round = false;
   // Candidates of the vertices `who` among those within `rings` of their current image that
   // `allowed` accepts; `best` keeps each vertex's cheapest.
   auto match = [&](const std::vector<int>& who, int rings, const std::vector<char>* allowed) {
@@ -245,14 +274,27 @@ MapRefinementResult refine_symmetric_map(const SurfaceMesh& mesh, const std::vec
       std::vector<int> ring, mark(nn, -1);
       for (std::size_t q = begin; q < end; ++q) {
         const int v = who[q];
-        rings_around(edges, map[v], rings, ring, mark, static_cast<int>(q));
+        rings_around(edges, centre[v], rings, ring, mark, static_cast<int>(q));
         double lowest = std::numeric_limits<double>::infinity();
         for (const int w : ring) {
           if (allowed && !(*allowed)[w]) continue;
           const double c = cost(v, w);
           if (!std::isfinite(c)) continue;
+          // A left-over pair is taken only if it is nearly as good as what both had.
+          if (second_round && c > opt.leftover_cost_ratio * std::max(best_cost[v], best_cost[w]))
+            continue;
           per[q].push_back({c, std::min(v, w), std::max(v, w)});
           if (c < lowest) lowest = c, best[v] = w;
+        }
+        if (!second_round) best_cost[v] = lowest;
+        // Only the cheapest few go into the matching: on a dense mesh a wide neighbourhood has
+        // thousands, and sorting them all cost more than the rest of the refinement.
+        auto& list = per[q];
+        const std::size_t keep = static_cast<std::size_t>(std::max(1, opt.candidates_per_vertex));
+        if (list.size() > keep) {
+          std::nth_element(list.begin(), list.begin() + static_cast<long>(keep - 1), list.end(),
+                           candidate_less);
+          list.resize(keep);
         }
       }
     });
@@ -262,16 +304,34 @@ MapRefinementResult refine_symmetric_map(const SurfaceMesh& mesh, const std::vec
     for (const Candidate& c : all)
       if (mate[c.i] < 0 && mate[c.k] < 0) mate[c.i] = c.k, mate[c.k] = c.i;
   };
+  // The rings are given for a mesh of `reference_vertices` vertices; a denser mesh gets as many
+  // more as cover the same patch of surface (mean edge against that mesh's: 2A / (√3 n) is the
+  // squared edge of a regular triangulation of area A with n vertices).
+  double edge_sum = 0;
+  for (int v = 0; v < n; ++v)
+    for (int e = edges.start[v]; e < edges.start[v + 1]; ++e) edge_sum += edges.length[e];
+  const double mean_edge = edges.to.empty() ? 0.0 : edge_sum / static_cast<double>(edges.to.size());
+  const double reference_edge =
+      std::sqrt(2.0 * area / (std::sqrt(3.0) * std::max(1, opt.reference_vertices)));
+  const double density =
+      mean_edge > 0 ? std::clamp(reference_edge / mean_edge, 1.0, opt.max_density_scale) : 1.0;
+  auto scaled = [density](int rings) { return static_cast<int>(std::lround(rings * density)); };
+  out.rings = scaled(opt.rings);
+  out.leftover_rings = scaled(opt.leftover_rings);
   std::vector<int> everyone(nn);
   for (int v = 0; v < n; ++v) everyone[v] = v;
-  match(everyone, opt.rings, nullptr);
+  match(everyone, out.rings, nullptr);
   // The vertices left over are matched among themselves over a wider neighbourhood.
   std::vector<int> left;
   std::vector<char> free(nn, 0);
   for (int v = 0; v < n; ++v)
     if (mate[v] < 0) left.push_back(v), free[v] = 1;
   const std::vector<int> first_best = best;
-  if (!left.empty() && opt.leftover_rings > 0) match(left, opt.leftover_rings, &free);
+  second_round = true;
+  if (!left.empty() && out.leftover_rings > 0) match(left, out.leftover_rings, &free);
+  // Left-overs whose old partners are left over too keep their old pair.
+  for (int v = 0; v < n; ++v)
+    if (mate[v] < 0 && mate[map[v]] < 0 && map[map[v]] == v) mate[v] = map[v], mate[map[v]] = v;
   out.map.resize(nn);
   int violations = 0;
   for (int v = 0; v < n; ++v) {

@@ -86,7 +86,8 @@ int main(int argc, char** argv) {
   sg->add_flag("--skeleton-only", opt.skeleton_only, "skinning only, no Laplacian averaging");
   sg->add_flag("--refine-map", opt.refine_map,
                "refine the reported symmetric map by geodesic consistency (better on posed shapes; "
-               "costs about as much as the rest of the symmetrization, docs/symmetrize.md)");
+               "costs more than the rest of the symmetrization; for meshes up to some 50k "
+               "vertices, docs/symmetrize.md)");
   sg->add_flag("!--plain-average", opt.radial_average,
                "average the two sides' positions plainly (the paper), not radially about the bone");
   auto* xg = app.add_option_group("Extrinsic", "after averaging: straighten the pose into a plane symmetry (SIS Figs. 1, 9)");

@@ -8,7 +8,8 @@
 /// near its current one by the landmarks' distances, as a greedy mutual matching so that the
 /// result stays close to an involution. Measured on TOSCA (docs/symmetrize.md, "Geodesic map
 /// refinement"). The cost is 2 × `landmarks` single-source shortest-path searches over the
-/// whole mesh, so `symmetrize` runs it only when asked.
+/// whole mesh and a few hundred landmark distances per candidate, so `symmetrize` runs it only
+/// when asked; it is meant for meshes up to some 50k vertices.
 
 #include <vector>
 
@@ -20,15 +21,30 @@ namespace skelsym {
 /// (docs/symmetrize.md); they are in units of √(surface area), so they do not depend on scale.
 struct MapRefinementOptions {
   /// Landmark pairs sampled from the map (before pruning).
-  int landmarks = 96;
+  int landmarks = 64;
   /// A landmark pair is dropped while the mean relative disagreement of its distances to the
   /// other pairs' (|d(a, b) − d(a', b')| / (mean + `sigma`)) exceeds this; at most two thirds
   /// are dropped.
   double prune_tolerance = 0.1;
-  /// A vertex's new image is sought within this many edge rings of its current one.
-  int rings = 3;
-  /// Rings for the vertices the first matching leaves over (matched among themselves).
-  int leftover_rings = 4;
+  /// A vertex's new image is sought within this many edge rings of its search centre (below).
+  int rings = 2;
+  /// Rings for the vertices the first matching leaves over (matched among themselves), counted
+  /// at the density of a mesh of `reference_vertices` vertices over the same area: a denser
+  /// mesh gets proportionally more, up to `max_density_scale` × (TOSCA-full michael1, 52k
+  /// vertices: 3.3 ×), so that about the same patch of surface is searched.
+  int leftover_rings = 8;
+  int reference_vertices = 5000;
+  double max_density_scale = 4.0;
+  /// Each vertex offers its this many cheapest candidates to each matching.
+  int candidates_per_vertex = 128;
+  /// A left-over pair is taken only if its cost is at most this × the larger of the two
+  /// vertices' cheapest first-round costs (otherwise they keep that cheapest, one-way).
+  double leftover_cost_ratio = 2.5;
+  /// Before that, each vertex's search centre walks from its current image to the cheapest
+  /// neighbour while that lowers the cost, at most this many steps and this far (× √area)
+  /// from the image (0 steps = centred on the image).
+  int descent_steps = 20;
+  double descent_radius = 0.1;
   /// Distance differences are weighted by 1 / (distance + sigma · √area): near landmarks
   /// locate a point better than far ones, whose paths cross more of the pose's distortion.
   double sigma = 0.05;
@@ -41,6 +57,7 @@ struct MapRefinementResult {
   int landmarks_sampled = 0;     ///< landmark pairs before pruning
   int landmarks_kept = 0;        ///< after
   int changed = 0;               ///< vertices whose image changed
+  int rings = 0, leftover_rings = 0;  ///< the rings searched, after scaling by density
   double involution_violation = 0;  ///< fraction of i with map[map[i]] ≠ i
 };
 
