@@ -129,8 +129,15 @@ MapRefinementResult refine_symmetric_map(const SurfaceMesh& mesh, const std::vec
                        std::to_string(n) + " vertices");
   for (const int m : map)
     if (m < 0 || m >= n) throw InvalidInput("refine_symmetric_map: map entry " + std::to_string(m) + " out of range");
-  if (opt.landmarks < 1 || opt.rings < 0 || opt.leftover_rings < 0 || !(opt.sigma > 0))
-    throw InvalidInput("refine_symmetric_map: landmarks ≥ 1, rings ≥ 0 and sigma > 0 expected");
+  if (!mesh.V.allFinite())
+    throw InvalidInput("refine_symmetric_map: the mesh has non-finite coordinates");
+  if ((mesh.F.array() < 0).any() || (mesh.F.array() >= n).any())
+    throw InvalidInput("refine_symmetric_map: a face index is out of range");
+  if (opt.landmarks < 1 || opt.rings < 0 || opt.leftover_rings < 0 || !(opt.sigma > 0) ||
+      opt.descent_steps < 0 || !(opt.descent_radius >= 0) || opt.reference_vertices < 1 ||
+      !(opt.max_density_scale >= 1) || opt.candidates_per_vertex < 1 ||
+      !(opt.leftover_cost_ratio > 0))
+    throw InvalidInput("refine_symmetric_map: an option is out of range (map_refinement.h)");
   double area = 0;
   for (int f = 0; f < mesh.num_faces(); ++f)
     area += 0.5 * (mesh.V.row(mesh.F(f, 1)) - mesh.V.row(mesh.F(f, 0)))
@@ -203,16 +210,21 @@ MapRefinementResult refine_symmetric_map(const SurfaceMesh& mesh, const std::vec
     --kept;
   }
   out.landmarks_kept = static_cast<int>(kept);
-  // Vertex-major copy of the kept pairs' distances: D[v][2j] from a_j, D[v][2j + 1] from a'_j.
+  // Vertex-major copy of the kept pairs' distances: D[v][j] from a_j, D[v][K + j] from a'_j, so
+  // that a candidate's cost reads two contiguous runs. A landmark a vertex does not reach (another
+  // component) is at a distance far beyond any surface path: against a reached one it counts as
+  // the largest disagreement (2), against another unreached one as none.
   const std::size_t K = kept;
+  const float unreached = static_cast<float>(1e6 * std::sqrt(area));
   std::vector<float> D(2 * K * nn);
   {
     std::size_t j = 0;
     for (std::size_t k = 0; k < L; ++k) {
       if (!alive[k]) continue;
       for (std::size_t v = 0; v < nn; ++v) {
-        D[v * 2 * K + 2 * j] = from[2 * k * nn + v];
-        D[v * 2 * K + 2 * j + 1] = from[(2 * k + 1) * nn + v];
+        const float x = from[2 * k * nn + v], y = from[(2 * k + 1) * nn + v];
+        D[v * 2 * K + j] = std::isfinite(x) ? x : unreached;
+        D[v * 2 * K + K + j] = std::isfinite(y) ? y : unreached;
       }
       ++j;
     }
@@ -221,20 +233,23 @@ MapRefinementResult refine_symmetric_map(const SurfaceMesh& mesh, const std::vec
 
   // 4. The cost of pairing v with w: the mean weighted disagreement of d(v, a_j) with d(w, a'_j)
   // and of d(v, a'_j) with d(w, a_j). It is symmetric in v and w, so one greedy matching of the
-  // candidates gives mutual pairs.
+  // candidates gives mutual pairs. Evaluated in float with eight partial sums in a fixed order
+  // (the compiler vectorizes it; the same bits on every run): it is most of the refinement's time.
+  const float fsigma = static_cast<float>(sigma);
+  auto half_cost = [fsigma](const float* x, const float* y, std::size_t count) {
+    float acc[8] = {0, 0, 0, 0, 0, 0, 0, 0};
+    std::size_t j = 0;
+    for (; j + 8 <= count; j += 8)
+      for (int l = 0; l < 8; ++l)
+        acc[l] += std::abs(x[j + l] - y[j + l]) / (0.5f * (x[j + l] + y[j + l]) + fsigma);
+    for (; j < count; ++j) acc[0] += std::abs(x[j] - y[j]) / (0.5f * (x[j] + y[j]) + fsigma);
+    return ((acc[0] + acc[1]) + (acc[2] + acc[3])) + ((acc[4] + acc[5]) + (acc[6] + acc[7]));
+  };
   auto cost = [&](int v, int w) {
     const float* dv = D.data() + static_cast<std::size_t>(v) * 2 * K;
     const float* dw = D.data() + static_cast<std::size_t>(w) * 2 * K;
-    double sum = 0;
-    int terms = 0;
-    for (std::size_t j = 0; j < K; ++j)
-      for (int s = 0; s < 2; ++s) {
-        const double x = dv[2 * j + s], y = dw[2 * j + 1 - s];
-        if (!std::isfinite(x) || !std::isfinite(y)) continue;
-        sum += std::abs(x - y) / (0.5 * (x + y) + sigma);
-        ++terms;
-      }
-    return terms > 0 ? sum / terms : std::numeric_limits<double>::infinity();
+    return static_cast<double>(half_cost(dv, dw + K, K) + half_cost(dv + K, dw, K)) /
+           static_cast<double>(2 * K);
   };
   // Where each vertex's search is centred: its current image, or with `descent_steps` the
   // local minimum of the cost reached from there by steps to the cheapest neighbour, so that
@@ -266,11 +281,12 @@ MapRefinementResult refine_symmetric_map(const SurfaceMesh& mesh, const std::vec
   std::vector<int> mate(nn, -1), best(map);
   std::vector<double> best_cost(nn, std::numeric_limits<double>::infinity());
   bool second_round = false;
-  // Candidates of the vertices `who` among those within `rings` of their current image that
+  // Candidates of the vertices `who` among those within `rings` of their search centre that
   // `allowed` accepts; `best` keeps each vertex's cheapest.
   auto match = [&](const std::vector<int>& who, int rings, const std::vector<char>* allowed) {
     std::vector<std::vector<Candidate>> per(who.size());
-    detail::parallel_chunks(who.size(), 256, opt.threads, [&](std::size_t begin, std::size_t end) {
+    // Chunks of 1024: each has a mark array as large as the mesh.
+    detail::parallel_chunks(who.size(), 1024, opt.threads, [&](std::size_t begin, std::size_t end) {
       std::vector<int> ring, mark(nn, -1);
       for (std::size_t q = begin; q < end; ++q) {
         const int v = who[q];
@@ -287,8 +303,9 @@ MapRefinementResult refine_symmetric_map(const SurfaceMesh& mesh, const std::vec
           if (c < lowest) lowest = c, best[v] = w;
         }
         if (!second_round) best_cost[v] = lowest;
-        // Only the cheapest few go into the matching: on a dense mesh a wide neighbourhood has
-        // thousands, and sorting them all cost more than the rest of the refinement.
+        // Only the cheapest `candidates_per_vertex` go into the matching: on a dense mesh a wide
+        // neighbourhood has thousands, and sorting them all cost more than the rest of the
+        // refinement (michael1 refined to 100k vertices: 22 s).
         auto& list = per[q];
         const std::size_t keep = static_cast<std::size_t>(std::max(1, opt.candidates_per_vertex));
         if (list.size() > keep) {

@@ -2,6 +2,7 @@
 // ground-truth mirror pairs (error = geodesic distance / √area, counted within 0.05).
 #include <catch2/catch.hpp>
 
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -32,6 +33,12 @@ TEST_CASE("refine_symmetric_map rejects maps that do not fit the mesh", "[symmet
   std::vector<int> shifted = map;
   for (int v = 0; v < mesh.num_vertices(); ++v) shifted[v] = (v + 1) % mesh.num_vertices();
   CHECK_THROWS_AS(refine_symmetric_map(mesh, shifted), InvalidInput);
+  SurfaceMesh broken = mesh;
+  broken.F(0, 1) = mesh.num_vertices();
+  CHECK_THROWS_AS(refine_symmetric_map(broken, map), InvalidInput);
+  SurfaceMesh not_finite = mesh;
+  not_finite.V(5, 2) = std::nan("");
+  CHECK_THROWS_AS(refine_symmetric_map(not_finite, map), InvalidInput);
   MapRefinementOptions none;
   none.landmarks = 0;
   CHECK_THROWS_AS(refine_symmetric_map(mesh, map, none), InvalidInput);
