@@ -39,12 +39,19 @@ double cholesky_seconds(const SurfaceMesh& m) {
 
 int main(int argc, char** argv) {
   int runs = 3;
+  bool refine_map = false;
   std::vector<std::pair<std::string, std::string>> cases;  // name, path ("x4:" prefix = subdivided)
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--runs" && i + 1 < argc) runs = std::max(1, std::atoi(argv[++i]));
+    else if (a == "--refine-map")
+      refine_map = true;
     else if (a == "--help" || a == "-h") {
-      std::puts("usage: skelsym-bench-symmetrize [--runs N] [mesh ...]");
+      std::puts(
+          "usage: skelsym-bench-symmetrize [--runs N] [--refine-map] [mesh ...]\n"
+          "  --refine-map: instead of the stage table, symmetrize with and without the geodesic "
+          "map\n"
+          "                refinement (SymmetrizeOptions::refine_map), side by side");
       return 0;
     } else cases.emplace_back(a, a);
   }
@@ -54,6 +61,45 @@ int main(int argc, char** argv) {
              {"man.off", shared + "/meshes/cgal/man.off"},
              {"man.off x4 (subdivided)", "x4:" + shared + "/meshes/cgal/man.off"},
              {"armadillo.off x4 (subdivided)", "x4:" + shared + "/meshes/cgal/armadillo.off"}};
+  }
+  if (refine_map) {
+    std::printf(
+        "symmetrize on %u threads, without and with the geodesic map refinement (medians)\n\n",
+        std::max(1u, std::thread::hardware_concurrency()));
+    std::puts(
+        "| mesh | V | symmetrize | symmetrize, refine_map | of which the refinement | refined map "
+        "reported | "
+        "involution violation without / with |");
+    std::puts("|---|---|---|---|---|---|---|");
+    for (const auto& [name, path] : cases) {
+      SurfaceMesh mesh;
+      try {
+        mesh = path.rfind("x4:", 0) == 0 ? bench::subdivide(read_mesh(path.substr(3)))
+                                         : read_mesh(path);
+      } catch (const std::exception& e) {
+        std::fprintf(stderr, "%s: %s\n", name.c_str(), e.what());
+        continue;
+      }
+      const BackboneResult b =
+          detect_backbone(extract_skeleton(mesh).skeleton, BackboneOptions::recommended());
+      SymmetrizeOptions refined;
+      refined.refine_map = true;
+      std::vector<double> plain_s, refined_s, refine_s;
+      double v0 = 0, v1 = 0;
+      bool used = false;
+      for (int r = 0; r < runs; ++r) {
+        const SymmetrizeResult p = symmetrize(mesh, b.skeleton, b.path, b.pairs);
+        const SymmetrizeResult q = symmetrize(mesh, b.skeleton, b.path, b.pairs, refined);
+        plain_s.push_back(p.seconds.total), refined_s.push_back(q.seconds.total);
+        refine_s.push_back(q.seconds.map_refinement);
+        v0 = p.involution_violation, v1 = q.involution_violation, used = q.map_refined_vertices > 0;
+      }
+      std::printf("| %s | %d | %.2f | %.2f | %.2f | %s | %.1f%% / %.1f%% |\n", name.c_str(),
+                  mesh.num_vertices(), median(plain_s), median(refined_s), median(refine_s),
+                  used ? "yes" : "no (over 5% left unpaired)", 100 * v0, 100 * v1);
+      std::fflush(stdout);
+    }
+    return 0;
   }
   std::printf("symmetrize on %u threads (the default: all hardware threads); the reference Cholesky and the "
               "\"1 thread\" columns on one\n\n",
