@@ -78,9 +78,12 @@ SymmetrizedSkeleton symmetrize_skeleton(const SkeletonGraph& g, const SkeletonCo
       const double target = 0.5 * (la + lb);
       ka = target / la;
       kb = target / lb;
-      out.edits.push_back({"stretch", ch.pair, static_cast<int>(k), la, lb, target});
     }
     if (stretch) ka = (*stretch)[k][0], kb = (*stretch)[k][1];
+    // Recorded when it is made (the given factors may leave a pair alone).
+    if (ka != 1.0 || kb != 1.0)
+      out.edits.push_back(
+          {"stretch", ch.pair, static_cast<int>(k), la, lb, 0.5 * (ka * la + kb * lb)});
     out.stretch_a[k] = ka, out.stretch_b[k] = kb;
     // Translation up to the stretch start (the parent chain or the join edit has moved the inner
     // end), uniform stretch about it beyond.

@@ -736,6 +736,7 @@ static SymmetrizeResult symmetrize_with(const SurfaceMesh& mesh, const SkeletonG
                                scratch);
   };
   const Eigen::VectorXd areas0 = vertex_areas(V0, F);
+  bool left_alone = false;  // a pair's skeleton stretch withdrawn: M_S is skinned again
   for (std::size_t k = 0; k < c.chains.size(); ++k) {
     const MatchedChain& ch = c.chains[k];
     if (ch.parent >= 0 || key.degree[ch.a.back()] != 1 || key.degree[ch.b.back()] != 1) continue;
@@ -750,21 +751,38 @@ static SymmetrizeResult symmetrize_with(const SurfaceMesh& mesh, const SkeletonG
     // stretched one leg by 42%. A measure that disagrees with the skeleton's length from where
     // the limb leaves the body by more than `limb_measure_tolerance`, or a ratio of the two
     // sides' measures further than `limb_ratio_tolerance` from the skeleton's ratio, is not
-    // used: that pair keeps the skeleton lengths.
+    // used. Then the skeleton and the surface disagree, and neither can be trusted: that pair
+    // keeps its lengths (unless `skeleton_length_fallback`). On TOSCA, whose limbs are equal,
+    // the skeleton lengths of 9 of the 13 shapes' pairs differ by 8–20% (the joins sit where the
+    // pose left them), and stretching them made michael0's hands, horse5's and centaur0's legs
+    // 5–10% unequal (docs/symmetrize.md).
     const double ea = limbs[k][0].expected, eb = limbs[k][1].expected;
     const double ga = limb_before[k][0], gb = limb_before[k][1];
-    const bool ratio_off = ea > 0 && eb > 0 && ga > 0 && gb > 0 &&
-                           std::abs(std::log((ga / gb) / (ea / eb))) > std::log1p(opt.limb_ratio_tolerance);
+    // The two measures must also agree on which side is the longer one where the surface
+    // sees a difference to correct: TOSCA michael0's equal arms measured 71.3 and 66.1 on the
+    // surface and 72.0 and 74.7 on the skeleton, horse0's legs 102 / 110 and 86 / 79.
+    const bool differ = std::abs(ga - gb) > opt.edits.length_tolerance * 0.5 * (ga + gb);
+    const bool ratio_off =
+        ea > 0 && eb > 0 && ga > 0 && gb > 0 &&
+        (std::abs(std::log((ga / gb) / (ea / eb))) > std::log1p(opt.limb_ratio_tolerance) ||
+         (differ && (ga - gb) * (ea - eb) <= 0));
     for (int side = 0; side < 2; ++side) {
       const double expected = limbs[k][side].expected, got = limb_before[k][side];
       if (ratio_off || (expected > 0 && got > 0 && std::abs(got / expected - 1.0) > opt.limb_measure_tolerance)) {
         r.warnings.push_back("pair " + std::to_string(ch.pair) +
-                             ": the limb length measured on the surface disagrees with the skeleton; skeleton lengths used");
+                             (opt.skeleton_length_fallback
+                                  ? ": the limb length measured on the surface disagrees with the "
+                                    "skeleton; skeleton lengths used"
+                                  : ": the limb length measured on the surface disagrees with the "
+                                    "skeleton; lengths left as they were"));
         limb_before[k] = {0.0, 0.0};
+        if (!opt.skeleton_length_fallback && (stretch[k][0] != 1.0 || stretch[k][1] != 1.0))
+          stretch[k] = {1.0, 1.0}, left_alone = true;
         break;
       }
     }
   }
+  if (left_alone) VS = skin(stretch);
   if (opt.edits.equalize_lengths)
     for (int round = 0; round < opt.length_rounds; ++round) {
       bool changed = false;
@@ -779,13 +797,43 @@ static SymmetrizeResult symmetrize_with(const SurfaceMesh& mesh, const SkeletonG
         for (int side = 0; side < 2; ++side) {
           const double now = measure(VS, areas, k, side);
           if (now <= 0) continue;
-          stretch[k][side] = std::clamp(stretch[k][side] * target / now, 0.25, 4.0);
+          // The stretch acts beyond the chain's start, the measure from the body's surface, so
+          // the factor needed is a little more than target / before, but not more than
+          // `length_correction_limit` × that change: a measure that stops answering to the
+          // stretch (its ring-area jump moving with it) drove TOSCA michael0's arm to 1.77 ×.
+          const double needed = target / limb_before[k][side] - 1.0;
+          const double bound = 1.0 + opt.length_correction_limit * needed;
+          stretch[k][side] = std::clamp(stretch[k][side] * target / now, std::min(1.0, bound),
+                                        std::max(1.0, bound));
           changed = true;
         }
       }
       if (!changed) break;
       VS = skin(stretch);
     }
+  // A correction that did not bring the two sides' measures much closer is undone: the measure
+  // was not following the limb (TOSCA horse0's legs: 8% apart before, 7% after, both made 20%
+  // longer, before the two measures had to agree on the longer side).
+  if (opt.edits.equalize_lengths && opt.length_rounds > 0) {
+    const Eigen::VectorXd areas = vertex_areas(VS, F);
+    bool undone = false;
+    for (std::size_t k = 0; k < c.chains.size(); ++k) {
+      if (limb_before[k][0] <= 0 || limb_before[k][1] <= 0 ||
+          (stretch[k][0] == 1.0 && stretch[k][1] == 1.0))
+        continue;
+      const double a = measure(VS, areas, k, 0), b = measure(VS, areas, k, 1);
+      if (a > 0 && b > 0 &&
+          std::abs(a - b) <=
+              opt.length_kept_difference * std::abs(limb_before[k][0] - limb_before[k][1]))
+        continue;
+      r.warnings.push_back("pair " + std::to_string(c.chains[k].pair) +
+                           ": the limb lengths measured on the surface did not come together; "
+                           "lengths left as they were");
+      stretch[k] = {1.0, 1.0};
+      undone = true;
+    }
+    if (undone) VS = skin(stretch);
+  }
   r.limb_lengths_before = limb_before;
   r.limb_lengths_after.assign(c.chains.size(), {0.0, 0.0});
   r.seconds.skinning = clock.seconds();

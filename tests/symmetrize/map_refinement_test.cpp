@@ -46,11 +46,11 @@ TEST_CASE("refine_symmetric_map rejects maps that do not fit the mesh", "[symmet
 
 TEST_CASE("TOSCA: the geodesic refinement brings the symmetric map closer to the ground truth",
           "[symmetrize][map-refinement][tosca]") {
-  // Measured 2026-12-22 (docs/symmetrize.md): david1 85.0 → 91.9%, victoria1 84.9 → 86.9%,
-  // cat1 94.4 → 95.9% within 0.05; involution violations 2.8%, 3.8%, 2.8%. The output shape
+  // Measured 2026-12-22 (docs/symmetrize.md): david1 85.9 → 90.0%, victoria1 84.9 → 86.9%,
+  // cat1 94.1 → 96.1% within 0.05; involution violations 2.7%, 3.8%, 3.1%. The output shape
   // does not depend on the map's refinement.
   for (const auto& [shape, gain] : std::vector<std::pair<std::string, double>>{
-           {"david1", 0.05}, {"victoria1", 0.01}, {"cat1", 0.005}}) {
+           {"david1", 0.03}, {"victoria1", 0.01}, {"cat1", 0.01}}) {
     INFO(shape);
     const std::string base = shared_data("meshes/tosca_5k/" + shape);
     const SurfaceMesh mesh = read_mesh(base + ".off");

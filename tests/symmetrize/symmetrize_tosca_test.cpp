@@ -4,6 +4,9 @@
 #include <catch2/catch.hpp>
 
 #include <array>
+#include <cmath>
+#include <functional>
+#include <queue>
 #include <string>
 #include <utility>
 #include <vector>
@@ -12,6 +15,8 @@
 #include "skelsym/io/mesh_io.h"
 #include "skelsym/skeleton/extract_skeleton.h"
 #include "skelsym/symmetrize/symmetrize.h"
+
+#include <Eigen/Geometry>
 #include "support/data_paths.h"
 #include "support/symmetry_eval.h"
 
@@ -48,6 +53,49 @@ struct ToscaChain {
     return score_symmetric_map(r.mesh, r.symmetric_map, ground_truth);
   }
 };
+
+// How far `mesh` is from being intrinsically symmetric under the ground-truth pairs: for 20
+// ground-truth pairs (a, a') as landmarks and every 7th pair (i, j), the mean of
+// |d(i, a) − d(j, a')| / √area, d the shortest path along edges.
+double intrinsic_asymmetry(const SurfaceMesh& mesh, const std::vector<std::array<int, 2>>& truth) {
+  const int n = mesh.num_vertices();
+  std::vector<std::vector<std::pair<int, double>>> adj(static_cast<std::size_t>(n));
+  double area = 0;
+  for (int f = 0; f < mesh.num_faces(); ++f) {
+    for (int k = 0; k < 3; ++k) {
+      const int a = mesh.F(f, k), b = mesh.F(f, (k + 1) % 3);
+      const double l = (mesh.V.row(a) - mesh.V.row(b)).norm();
+      adj[a].push_back({b, l});
+      adj[b].push_back({a, l});
+    }
+    area += 0.5 * (mesh.V.row(mesh.F(f, 1)) - mesh.V.row(mesh.F(f, 0)))
+                      .cross(mesh.V.row(mesh.F(f, 2)) - mesh.V.row(mesh.F(f, 0)))
+                      .norm();
+  }
+  auto distances = [&](int source) {
+    std::vector<double> d(static_cast<std::size_t>(n), 1e300);
+    using Item = std::pair<double, int>;
+    std::priority_queue<Item, std::vector<Item>, std::greater<>> q;
+    d[source] = 0;
+    q.push({0.0, source});
+    while (!q.empty()) {
+      const auto [dv, v] = q.top();
+      q.pop();
+      if (dv > d[v]) continue;
+      for (const auto& [w, l] : adj[v])
+        if (dv + l < d[w]) d[w] = dv + l, q.push({d[w], w});
+    }
+    return d;
+  };
+  double sum = 0;
+  int count = 0;
+  for (std::size_t l = 0; l < truth.size(); l += truth.size() / 20) {
+    const auto da = distances(truth[l][0]), db = distances(truth[l][1]);
+    for (std::size_t s = 0; s < truth.size(); s += 7, ++count)
+      sum += std::abs(da[truth[s][0]] - db[truth[s][1]]);
+  }
+  return sum / count / std::sqrt(area);
+}
 
 SymmetryMapScore tosca_score(const std::string& shape, double* violation) {
   return ToscaChain(shape).score(violation);
@@ -194,4 +242,32 @@ TEST_CASE("TOSCA michael1: hands get a rigid refinement onto their partner",
                               << 100 * s.fraction_within << "%");
   CHECK(violation < 0.85 * violation_without);
   CHECK(s.fraction_within >= s0.fraction_within);
+}
+
+TEST_CASE("TOSCA: shapes whose limbs are equal stay as symmetric as they were",
+          "[symmetrize][tosca]") {
+  // TOSCA's shapes are intrinsically symmetric, so symmetrizing them should change little. The
+  // limb-length correction used to stretch equal limbs wherever the skeleton's or the surface's
+  // length measure was fooled by the pose: michael0's right arm came out 1.77 times as long
+  // (its ground-truth asymmetry 0.0050 -> 0.0737), horse0's legs 20% longer on one side (0.0099
+  // -> 0.0464), horse5's 0.0103 -> 0.0282. Now a pair is stretched only where the skeleton and
+  // the surface agree on the longer side, each round's correction is bounded, and a correction
+  // that does not halve the measured difference is undone (docs/symmetrize.md). Measured
+  // 2026-12-22: 0.0060, 0.0099, 0.0126.
+  for (const char* shape : {"michael0", "horse0", "horse5"}) {
+    INFO(shape);
+    const ToscaChain chain(shape);
+    const SymmetrizeResult r =
+        symmetrize(chain.mesh, chain.backbone.skeleton, chain.backbone.path, chain.backbone.pairs);
+    const double before = intrinsic_asymmetry(chain.mesh, chain.ground_truth);
+    const double after = intrinsic_asymmetry(r.mesh, chain.ground_truth);
+    WARN(shape << ": ground-truth asymmetry " << before << " -> " << after);
+    CHECK(after <= 1.5 * before);
+    // And nothing is pulled out of the shape's bounds.
+    const Vec3 lo = chain.mesh.V.colwise().minCoeff(), hi = chain.mesh.V.colwise().maxCoeff();
+    const Vec3 lo1 = r.mesh.V.colwise().minCoeff(), hi1 = r.mesh.V.colwise().maxCoeff();
+    const double diagonal = (hi - lo).norm();
+    CHECK((lo1 - lo).cwiseAbs().maxCoeff() <= 0.03 * diagonal);
+    CHECK((hi1 - hi).cwiseAbs().maxCoeff() <= 0.03 * diagonal);
+  }
 }

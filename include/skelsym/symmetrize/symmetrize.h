@@ -57,6 +57,16 @@ struct SymmetrizeOptions {
   /// lengths: the surface corrects the skeleton by a few %, not by a fifth (TOSCA david1's equal
   /// arms measured 0.20 and 0.25 of the diagonal, and one was shortened by a quarter).
   double limb_ratio_tolerance = 0.2;
+  /// When the surface measure of a pair is not used (above), stretch by the skeleton lengths
+  /// (the paper) instead of leaving the pair's lengths alone. Off: on TOSCA, whose limbs are
+  /// equal, the skeleton lengths made michael0's, horse5's and centaur0's limbs 5–10% unequal.
+  bool skeleton_length_fallback = false;
+  /// Each round's correction of a side's stretch stays between 1 and 1 + this × the change
+  /// its measures ask for (target / before − 1; docs/symmetrize.md).
+  double length_correction_limit = 2.0;
+  /// After the rounds, a pair whose two measures are still more than this fraction of their
+  /// difference before apart is given back its lengths.
+  double length_kept_difference = 0.5;
   /// Vertex correspondence M_S ↔ M_R: candidates among the K nearest reflected vertices,
   /// cost = distance / mean edge length + normal_weight · (1 − cos normal angle).
   int neighbours = 8;
