@@ -761,11 +761,17 @@ static SymmetrizeResult symmetrize_with(const SurfaceMesh& mesh, const SkeletonG
     // The two measures must also agree on which side is the longer one where the surface
     // sees a difference to correct: TOSCA michael0's equal arms measured 71.3 and 66.1 on the
     // surface and 72.0 and 74.7 on the skeleton, horse0's legs 102 / 110 and 86 / 79.
+    // And the skeleton has to see at least `length_confirm_fraction` of that difference:
+    // TOSCA-full cat1's equal front legs measured 38.3 / 34.5 on the surface and 29.88 / 29.87
+    // on the skeleton.
     const bool differ = std::abs(ga - gb) > opt.edits.length_tolerance * 0.5 * (ga + gb);
+    const bool confirmed = (ga - gb) * (ea - eb) > 0 &&
+                           std::abs(ea - eb) / (ea + eb) >=
+                               opt.length_confirm_fraction * std::abs(ga - gb) / (ga + gb);
     const bool ratio_off =
         ea > 0 && eb > 0 && ga > 0 && gb > 0 &&
         (std::abs(std::log((ga / gb) / (ea / eb))) > std::log1p(opt.limb_ratio_tolerance) ||
-         (differ && (ga - gb) * (ea - eb) <= 0));
+         (differ && !confirmed));
     for (int side = 0; side < 2; ++side) {
       const double expected = limbs[k][side].expected, got = limb_before[k][side];
       if (ratio_off || (expected > 0 && got > 0 && std::abs(got / expected - 1.0) > opt.limb_measure_tolerance)) {

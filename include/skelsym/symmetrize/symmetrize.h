@@ -57,6 +57,10 @@ struct SymmetrizeOptions {
   /// lengths: the surface corrects the skeleton by a few %, not by a fifth (TOSCA david1's equal
   /// arms measured 0.20 and 0.25 of the diagonal, and one was shortened by a quarter).
   double limb_ratio_tolerance = 0.2;
+  /// A surface measure that finds a pair unequal is used only if the skeleton's lengths put
+  /// the longer limb on the same side and differ by at least this fraction of the surface's
+  /// relative difference (docs/symmetrize.md, "Equal limbs of real shapes stay equal").
+  double length_confirm_fraction = 0.25;
   /// When the surface measure of a pair is not used (above), stretch by the skeleton lengths
   /// (the paper) instead of leaving the pair's lengths alone. Off: on TOSCA, whose limbs are
   /// equal, the skeleton lengths made michael0's, horse5's and centaur0's limbs 5–10% unequal.
