@@ -44,7 +44,8 @@ struct SkeletonEdit {
   int pair = -1;     ///< index into SkeletonCorrespondence::pairs
   int chain = -1;    ///< index into SkeletonCorrespondence::chains ("stretch")
   /// move_join: arc positions of the two joins along P and the new common one (input units);
-  /// stretch: the two chain lengths and the common new length.
+  /// stretch: the two chain lengths (the stretched part) and the mean of their new lengths
+  /// (recorded only when a side is stretched).
   double before_a = 0, before_b = 0, after = 0;
 };
 
