@@ -992,7 +992,11 @@ static SymmetrizeResult symmetrize_with(const SurfaceMesh& mesh, const SkeletonG
   const std::vector<double> sdf1 = region_sdf(r.mesh, tips, opt.threads);
   const std::vector<double> sdf0 = sdf_before.valid() ? sdf_before.get() : region_sdf(mesh, tips, opt.threads);
   r.symmetric_map = reported_map.valid() ? reported_map.get() : pairing.complete(opt.threads);
-  if (opt.refine_map) {
+  if (opt.refine_map && nv > opt.refine_map_max_vertices) {
+    r.warnings.push_back(
+        "the mesh has " + std::to_string(nv) + " vertices, more than the map refinement's " +
+        std::to_string(opt.refine_map_max_vertices) + "; the unrefined map is reported");
+  } else if (opt.refine_map) {
     Stopwatch refine_clock;
     MapRefinementOptions mo = opt.map_refinement;
     mo.threads = opt.threads;

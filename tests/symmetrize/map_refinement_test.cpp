@@ -88,3 +88,21 @@ TEST_CASE("the geodesic refinement does not depend on the number of threads", "[
   CHECK(r1.landmarks_kept == r3.landmarks_kept);
   CHECK(r1.changed > 0);
 }
+
+TEST_CASE("the map refinement is skipped, with a warning, above its vertex limit",
+          "[symmetrize][map-refinement]") {
+  const SurfaceMesh mesh = read_mesh(shared_data("meshes/tosca_5k/cat1.off"));
+  const BackboneResult b =
+      detect_backbone(extract_skeleton(mesh).skeleton, BackboneOptions::recommended());
+  SymmetrizeOptions limited;
+  limited.refine_map = true;
+  limited.refine_map_max_vertices = mesh.num_vertices() - 1;
+  const SymmetrizeResult plain = symmetrize(mesh, b.skeleton, b.path, b.pairs);
+  const SymmetrizeResult r = symmetrize(mesh, b.skeleton, b.path, b.pairs, limited);
+  CHECK(r.symmetric_map == plain.symmetric_map);
+  CHECK(r.map_refined_vertices == 0);
+  bool warned = false;
+  for (const std::string& w : r.warnings)
+    warned = warned || w.find("more than the map refinement's") != std::string::npos;
+  CHECK(warned);
+}

@@ -84,10 +84,15 @@ int main(int argc, char** argv) {
                "keep unused segments (a lateral part with no partner, an extra branch on one limb) instead "
                "of removing them with their surface");
   sg->add_flag("--skeleton-only", opt.skeleton_only, "skinning only, no Laplacian averaging");
-  sg->add_flag("--refine-map", opt.refine_map,
-               "refine the reported symmetric map by geodesic consistency (better on posed shapes; "
-               "costs more than the rest of the symmetrization; for meshes up to some 50k "
-               "vertices, docs/symmetrize.md)");
+  sg->add_flag(
+      "--refine-map", opt.refine_map,
+      "refine the reported symmetric map by geodesic consistency (better on posed shapes; "
+      "costs more than the rest of the symmetrization; skipped above --refine-map-max-vertices, "
+      "docs/symmetrize.md)");
+  sg->add_option("--refine-map-max-vertices", opt.refine_map_max_vertices,
+                 "the largest mesh --refine-map runs on (a warning above)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
   sg->add_flag("!--plain-average", opt.radial_average,
                "average the two sides' positions plainly (the paper), not radially about the bone");
   auto* xg = app.add_option_group("Extrinsic", "after averaging: straighten the pose into a plane symmetry (SIS Figs. 1, 9)");

@@ -174,6 +174,10 @@ struct SymmetrizeOptions {
   /// 0.15 s; docs/symmetrize.md). The output shape does not depend on it. `--refine-map`
   bool refine_map = false;
   MapRefinementOptions map_refinement;  ///< its `threads` is replaced by `threads`
+  /// Above this many vertices `refine_map` is skipped with a warning: on michael1 refined to
+  /// 100k vertices it took 8.7 s and 0.8 GB and then left more than 5% of the vertices
+  /// unpaired, so its map could not be used; up to KIDS's 60k it was (docs/symmetrize.md).
+  int refine_map_max_vertices = 65000;
   /// Threads for the independent parts (the tip regions' SDF, the torso bins' planes, the
   /// chains' twists, the vertex correspondence); 0 = all hardware threads. Every part writes
   /// per-item results, so the output is the same, byte for byte, for any count (tested).
