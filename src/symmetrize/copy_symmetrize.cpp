@@ -549,7 +549,7 @@ std::string cut_and_cap(const Work& w, const std::vector<char>* region, Mesh& mb
     if (region == nullptr || !(*region)[f]) body.push_back(w.F[f]);
   if (!to_cgal(w.V, body, mb)) return "the body cannot be loaded";
   if (region == nullptr) return "";
-  if (PMP::does_self_intersect(mb)) return "the capped body intersects itself";
+  if (PMP::does_self_intersect(mb)) return "the body without it intersects itself";
   fill_holes(mb);
   // A faired patch may bulge into a neighbouring limb (a leg's hole next to the other leg):
   // then a flat one.
@@ -863,6 +863,13 @@ CopyResult copy_symmetrize(const SurfaceMesh& mesh, const SkeletonGraph& skeleto
     Mesh m0;
     if (!to_cgal(w.V, w.F, m0) || !CGAL::is_closed(m0))
       r.warnings.push_back("copy: the input is not a closed manifold; limbs are copied but the output may be open");
+    // The union with a mirrored limb needs a body that does not intersect itself; say so once
+    // when the input does (the TOSCA 5k meshes have 6–59 intersecting face pairs each, and
+    // every pair was skipped with a per-limb message that blamed the cut).
+    else if (PMP::does_self_intersect(m0))
+      r.warnings.push_back(
+          "copy: the input intersects itself; a limb is copied only where the body without it "
+          "does not (repair the mesh to copy the others)");
   }
   for (std::size_t ji = 0; ji < jobs.size(); ++ji) {
     report_progress(opt.progress, "copy", static_cast<double>(ji) / static_cast<double>(jobs.size()));

@@ -4,6 +4,8 @@
 // hold, and the same input gives the same output.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <set>
 
@@ -371,4 +373,30 @@ TEST_CASE("count_self_intersections finds a crossing", "[copy][mesh]") {
   CHECK(count_self_intersections(m) == 1);
   m.V.block(3, 2, 3, 1).array() += 2.0;
   CHECK(count_self_intersections(m) == 0);
+}
+
+TEST_CASE("copy mode on a self-intersecting input says so once and loses nothing", "[copy][real]") {
+  // TOSCA's 5k cat intersects itself (6 face pairs): no limb can be united with the body, and
+  // each skipped pair used to be blamed on "the capped body".
+  const SurfaceMesh mesh = read_mesh(shared_data("meshes/tosca_5k/cat0.off"));
+  REQUIRE(count_self_intersections(mesh, 10) > 0);
+  const CopyRun c = run_copy(mesh);
+  int input_warnings = 0;
+  for (const auto& w : c.result.warnings)
+    input_warnings += w.find("the input intersects itself") != std::string::npos;
+  CHECK(input_warnings == 1);
+  CHECK(c.result.copied.empty());
+  CHECK(c.result.mesh.V == mesh.V);
+  // The same oriented triangles (the output lists them in its own order).
+  auto triangles = [](const SurfaceMesh& m) {
+    std::vector<std::array<int, 3>> t;
+    for (int f = 0; f < m.num_faces(); ++f) {
+      std::array<int, 3> a{m.F(f, 0), m.F(f, 1), m.F(f, 2)};
+      std::rotate(a.begin(), std::min_element(a.begin(), a.end()), a.end());
+      t.push_back(a);
+    }
+    std::sort(t.begin(), t.end());
+    return t;
+  };
+  CHECK(triangles(c.result.mesh) == triangles(mesh));
 }
