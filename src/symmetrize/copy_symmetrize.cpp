@@ -542,14 +542,15 @@ bool cap_intersects(const Mesh& m, std::size_t first_cap) {
 
 // The surface of `w` without the faces of `region`, each hole capped (nullptr: all of it, as
 // it is). Returns why that failed, or "". The capped body must not intersect itself: the
-// body as cut is tested once, then each cap against it.
-std::string cut_and_cap(const Work& w, const std::vector<char>* region, Mesh& mb) {
+// body as cut is tested once (not when `w` is known not to intersect itself, since fewer
+// faces cannot intersect where all did not), then each cap against it.
+std::string cut_and_cap(const Work& w, const std::vector<char>* region, Mesh& mb, bool w_clean) {
   std::vector<Tri> body;
   for (std::size_t f = 0; f < w.F.size(); ++f)
     if (region == nullptr || !(*region)[f]) body.push_back(w.F[f]);
   if (!to_cgal(w.V, body, mb)) return "the body cannot be loaded";
   if (region == nullptr) return "";
-  if (PMP::does_self_intersect(mb)) return "the body without it intersects itself";
+  if (!w_clean && PMP::does_self_intersect(mb)) return "the body without it intersects itself";
   fill_holes(mb);
   // A faired patch may bulge into a neighbouring limb (a leg's hole next to the other leg):
   // then a flat one.
@@ -859,17 +860,23 @@ CopyResult copy_symmetrize(const SurfaceMesh& mesh, const SkeletonGraph& skeleto
   // Surgery, one limb at a time on the current surface.
   clock.restart();
   Work w = work_of(mesh);
+  // Whether the surface is known not to intersect itself: the input is tested here, and every
+  // union taken below is tested too, so it stays known.
+  bool w_clean = false;
   {
     Mesh m0;
-    if (!to_cgal(w.V, w.F, m0) || !CGAL::is_closed(m0))
+    if (!to_cgal(w.V, w.F, m0) || !CGAL::is_closed(m0)) {
       r.warnings.push_back("copy: the input is not a closed manifold; limbs are copied but the output may be open");
-    // The union with a mirrored limb needs a body that does not intersect itself; say so once
-    // when the input does (the TOSCA 5k meshes have 6–59 intersecting face pairs each, and
-    // every pair was skipped with a per-limb message that blamed the cut).
-    else if (PMP::does_self_intersect(m0))
-      r.warnings.push_back(
-          "copy: the input intersects itself; a limb is copied only where the body without it "
-          "does not (repair the mesh to copy the others)");
+    } else {
+      // The union with a mirrored limb needs a body that does not intersect itself; say so once
+      // when the input does (the TOSCA 5k meshes have 6–59 intersecting face pairs each, and
+      // every pair was skipped with a per-limb message that blamed the cut).
+      w_clean = !PMP::does_self_intersect(m0);
+      if (!w_clean)
+        r.warnings.push_back(
+            "copy: the input intersects itself; a limb is copied only where the body without it "
+            "does not (repair the mesh to copy the others)");
+    }
   }
   for (std::size_t ji = 0; ji < jobs.size(); ++ji) {
     report_progress(opt.progress, "copy", static_cast<double>(ji) / static_cast<double>(jobs.size()));
@@ -946,7 +953,7 @@ CopyResult copy_symmetrize(const SurfaceMesh& mesh, const SkeletonGraph& skeleto
     Mesh mb, mp, out;
     std::string failure;
     try {
-      failure = cut_and_cap(w, j.synthesize ? nullptr : &region[1 - src], mb);
+      failure = cut_and_cap(w, j.synthesize ? nullptr : &region[1 - src], mb, w_clean);
       if (failure.empty() && (!to_cgal(PV, PF, mp) || PMP::does_self_intersect(mp)))
         failure = "the limb's surface patch intersects itself";
       // Close the copy: a cone into the body (the union hides it), at the chosen depth, then
@@ -1359,7 +1366,7 @@ UnusedSegmentResult detail::remove_unused_segments(const SurfaceMesh& mesh, cons
     Mesh mb;
     std::string failure;
     try {
-      failure = cut_and_cap(w, &region, mb);
+      failure = cut_and_cap(w, &region, mb, false);
       if (failure.empty() && closed_input && !CGAL::is_closed(mb)) failure = "the capped surface is open";
       if (failure.empty() && components(mb) != pieces) failure = "the cut splits the surface";
     } catch (const std::exception& e) {

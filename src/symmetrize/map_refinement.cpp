@@ -280,10 +280,11 @@ MapRefinementResult refine_symmetric_map(const SurfaceMesh& mesh, const std::vec
   }
   std::vector<int> mate(nn, -1), best(map);
   std::vector<double> best_cost(nn, std::numeric_limits<double>::infinity());
-  bool second_round = false;
   // Candidates of the vertices `who` among those within `rings` of their search centre that
-  // `allowed` accepts; `best` keeps each vertex's cheapest.
+  // `allowed` accepts; `best` keeps each vertex's cheapest. With `allowed` (the left-overs'
+  // round) a pair must also be near what its two vertices had in the first round.
   auto match = [&](const std::vector<int>& who, int rings, const std::vector<char>* allowed) {
+    const bool leftover = allowed != nullptr;
     std::vector<std::vector<Candidate>> per(who.size());
     // Chunks of 1024: each has a mark array as large as the mesh.
     detail::parallel_chunks(who.size(), 1024, opt.threads, [&](std::size_t begin, std::size_t end) {
@@ -297,12 +298,12 @@ MapRefinementResult refine_symmetric_map(const SurfaceMesh& mesh, const std::vec
           const double c = cost(v, w);
           if (!std::isfinite(c)) continue;
           // A left-over pair is taken only if it is nearly as good as what both had.
-          if (second_round && c > opt.leftover_cost_ratio * std::max(best_cost[v], best_cost[w]))
+          if (leftover && c > opt.leftover_cost_ratio * std::max(best_cost[v], best_cost[w]))
             continue;
           per[q].push_back({c, std::min(v, w), std::max(v, w)});
           if (c < lowest) lowest = c, best[v] = w;
         }
-        if (!second_round) best_cost[v] = lowest;
+        if (!leftover) best_cost[v] = lowest;
         // Only the cheapest `candidates_per_vertex` go into the matching: on a dense mesh a wide
         // neighbourhood has thousands, and sorting them all cost more than the rest of the
         // refinement (michael1 refined to 100k vertices: 22 s).
@@ -344,7 +345,6 @@ MapRefinementResult refine_symmetric_map(const SurfaceMesh& mesh, const std::vec
   for (int v = 0; v < n; ++v)
     if (mate[v] < 0) left.push_back(v), free[v] = 1;
   const std::vector<int> first_best = best;
-  second_round = true;
   if (!left.empty() && out.leftover_rings > 0) match(left, out.leftover_rings, &free);
   // Left-overs whose old partners are left over too keep their old pair.
   for (int v = 0; v < n; ++v)

@@ -992,6 +992,10 @@ static SymmetrizeResult symmetrize_with(const SurfaceMesh& mesh, const SkeletonG
   const std::vector<double> sdf1 = region_sdf(r.mesh, tips, opt.threads);
   const std::vector<double> sdf0 = sdf_before.valid() ? sdf_before.get() : region_sdf(mesh, tips, opt.threads);
   r.symmetric_map = reported_map.valid() ? reported_map.get() : pairing.complete(opt.threads);
+  int violations = 0;
+  for (int i = 0; i < nv; ++i)
+    if (r.symmetric_map[r.symmetric_map[i]] != i) ++violations;
+  r.involution_violation = static_cast<double>(violations) / nv;
   if (opt.refine_map && nv > opt.refine_map_max_vertices) {
     r.warnings.push_back(
         "the mesh has " + std::to_string(nv) + " vertices, more than the map refinement's " +
@@ -1003,14 +1007,10 @@ static SymmetrizeResult symmetrize_with(const SurfaceMesh& mesh, const SkeletonG
     MapRefinementResult refined = refine_symmetric_map(mesh, r.symmetric_map, mo);
     r.map_landmarks_sampled = refined.landmarks_sampled;
     r.map_landmarks_kept = refined.landmarks_kept;
-    // Its neighbourhoods are edge rings, so on a dense mesh they are small and more vertices
-    // are left without a mutual partner (michael1 refined to 100k vertices: 4.5% → 8.4%).
-    // A refined map that is further from an involution than 5% and than the map it started
-    // from is not used.
-    int before = 0;
-    for (int i = 0; i < nv; ++i)
-      if (r.symmetric_map[r.symmetric_map[i]] != i) ++before;
-    if (refined.involution_violation > std::max(0.05, static_cast<double>(before) / nv)) {
+    // On a dense or unevenly dense mesh more vertices are left without a mutual partner
+    // (michael1 refined to 100k vertices: 4.5% → 7–9%). A refined map that is further from an
+    // involution than 5% and than the map it started from is not used.
+    if (refined.involution_violation > std::max(0.05, r.involution_violation)) {
       r.warnings.push_back(
           "the geodesic map refinement left " +
           std::to_string(static_cast<int>(std::lround(100 * refined.involution_violation))) +
@@ -1018,13 +1018,10 @@ static SymmetrizeResult symmetrize_with(const SurfaceMesh& mesh, const SkeletonG
     } else {
       r.symmetric_map = std::move(refined.map);
       r.map_refined_vertices = refined.changed;
+      r.involution_violation = refined.involution_violation;
     }
     r.seconds.map_refinement = refine_clock.seconds();
   }
-  int violations = 0;
-  for (int i = 0; i < nv; ++i)
-    if (r.symmetric_map[r.symmetric_map[i]] != i) ++violations;
-  r.involution_violation = static_cast<double>(violations) / nv;
   for (std::size_t k = 0; k < c.pairs.size(); ++k) {
     PairMeasure m;
     m.a_node = c.pairs[k].a_node, m.b_node = c.pairs[k].b_node;
