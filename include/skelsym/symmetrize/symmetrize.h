@@ -117,9 +117,10 @@ struct SymmetrizeOptions {
   int centre_plane_bins = 6;
   double centre_plane_max_turn_deg = 20.0;
   /// A bin's plane is fitted to at most this many of its vertices, evenly spaced (0 = all);
-  /// every centre vertex stays a possible partner. A plane needs a few thousand points: the
-  /// scores moved by ≤ 0.2 points, the stage took a quarter to 40% less at 60k–100k vertices.
-  int centre_plane_max_vertices = 2000;
+  /// every centre vertex stays a possible partner. A plane needs about a thousand points:
+  /// against all, the scores moved by ≤ 0.2 points, and against 2000 by ≤ 0.2 points while the
+  /// reflection stage took 5–13% less (docs/symmetrize.md).
+  int centre_plane_max_vertices = 1000;
   /// Second start of the refinement from the limb roots' surface (inner quarter of the chains;
   /// 0 = off): a posed quadruped's limbs tilt the skeleton estimate by 14–22°.
   double centre_plane_root_fraction = 0.25;
