@@ -1126,7 +1126,17 @@ UnusedSegmentResult detail::remove_unused_segments(const SurfaceMesh& mesh, cons
   // partner's branch (CGAL cow: one ear found beside a horn, the other ear not), and then the
   // partner's surface is there. The image is the intrinsic one (SkeletonMirror, through the
   // limb bone at the branch's junction), so it follows the partner limb's pose.
-  std::unique_ptr<detail::PointTree> vertex_tree;  // built when first needed
+  // The vertex nearest to a point, by a scan: the test asks it for a few tips' images only,
+  // and a k-d tree of the mesh cost more to build than the scans take (2 ms of camel's 15).
+  auto nearest_vertex = [&mesh](const Vec3& p) {
+    int best = -1;
+    double d = std::numeric_limits<double>::infinity();
+    for (int v = 0; v < mesh.num_vertices(); ++v) {
+      const double e = (mesh.V.row(v).transpose() - p).squaredNorm();
+      if (e < d) d = e, best = v;
+    }
+    return best;
+  };
   const SymmetrizeOptions so;                       // average mode's defaults for the planes
   std::unique_ptr<BoneSet> bone_set;                // built when first needed
   auto bones_of = [&]() -> const BoneSet& {
@@ -1137,7 +1147,6 @@ UnusedSegmentResult detail::remove_unused_segments(const SurfaceMesh& mesh, cons
   if (!cuts.empty()) {
     const BoneSet& bones = bones_of();
     const SkeletonMirror mirror(g, c, bones);
-    vertex_tree = std::make_unique<detail::PointTree>(mesh.V);
     std::vector<Cut> kept_cuts;
     for (Cut& cut : cuts) {
       const Limb& L = cut.limb;
@@ -1148,7 +1157,7 @@ UnusedSegmentResult detail::remove_unused_segments(const SurfaceMesh& mesh, cons
         if (hs.path_position[probe] >= 0 || L.nodes[probe]) continue;  // a bone of the limb itself
         Vec3 image;
         if (!mirror.reflect(tip, b, image)) continue;
-        const int near = vertex_tree->nearest(image);
+        const int near = nearest_vertex(image);
         occupied = near >= 0 && (mesh.V.row(near).transpose() - image).norm() < opt.free_tip_radii * L.radius;
         break;
       }
@@ -1210,8 +1219,7 @@ UnusedSegmentResult detail::remove_unused_segments(const SurfaceMesh& mesh, cons
   // would lose a real part); and a surface at the tip's mirror image is an unmatched partner.
   auto occupied_at = [&](const Vec3& image, const Limb& L) {
     if (!image.allFinite()) return false;
-    if (vertex_tree == nullptr) vertex_tree = std::make_unique<detail::PointTree>(mesh.V);
-    const int near = vertex_tree->nearest(image);
+    const int near = nearest_vertex(image);
     return near >= 0 && (mesh.V.row(near).transpose() - image).norm() < opt.free_tip_radii * L.radius;
   };
   auto keep = [&](std::size_t i, const std::string& why) {
