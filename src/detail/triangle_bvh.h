@@ -31,6 +31,13 @@ class TriangleBvh {
   /// The nearest face hit by the ray origin + t · direction, t > 0, other than `skip_face`.
   [[nodiscard]] Hit first_hit(const Vec3& origin, const Vec3& direction, int skip_face) const;
 
+  /// Moves the tree onto new positions V of the same faces F, keeping its structure (its boxes
+  /// recomputed bottom-up): for a deformed copy of the mesh, about a tenth of a new tree's cost.
+  /// The hits are the same as a new tree's (the boxes only cull), but where the faces that a
+  /// new tree would index differ (a face became degenerate, or stopped being so), nothing is
+  /// changed and false is returned.
+  bool refit(const MatX3d& V, const MatX3i& F);
+
  private:
   // 32 bytes: boxes in single precision, rounded outwards (the traversal is memory-bound: on
   // a 20k-face mesh the tree does not fit in a core's cache).
@@ -48,6 +55,7 @@ class TriangleBvh {
   };
   void build(const MatX3d& V, const MatX3i& F, const Extents& ext, std::vector<int>& order,
              int begin, int end, int depth);
+  static void set_box(Node& node, const Vec3& lo, const Vec3& hi);
 
   std::vector<Node> nodes_;
   std::vector<Triangle> tri_;  // triangle corners, in leaf order

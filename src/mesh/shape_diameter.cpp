@@ -17,6 +17,7 @@
 #include <Eigen/Geometry>
 
 #include "../detail/parallel.h"
+#include "../detail/shape_diameter_with.h"
 #include "../detail/triangle_bvh.h"
 #include "skelsym/core/exceptions.h"
 
@@ -105,8 +106,7 @@ double face_sdf(const MatX3d& V, const MatX3i& F, const TriangleBvh& bvh, int f,
 }
 
 Eigen::VectorXd bvh_shape_diameter(const SurfaceMesh& mesh, const std::vector<int>& faces,
-                                   const SdfOptions& options) {
-  const TriangleBvh bvh(mesh.V, mesh.F);
+                                   const SdfOptions& options, const TriangleBvh& bvh) {
   // Vogel's disk with CGAL's default bias to the centre: radius i/n, angle i·(3 − √5)·π.
   const int n = std::max(1, options.rays);
   std::vector<std::array<double, 2>> disk(static_cast<std::size_t>(n));
@@ -138,7 +138,8 @@ Eigen::VectorXd shape_diameter(const SurfaceMesh& mesh, const std::vector<int>& 
   for (const int f : faces)
     if (f < 0 || f >= mesh.num_faces())
       throw InvalidInput("shape_diameter: face id " + std::to_string(f) + " out of range");
-  if (options.ray_caster == SdfRayCaster::Bvh) return bvh_shape_diameter(mesh, faces, options);
+  if (options.ray_caster == SdfRayCaster::Bvh)
+    return bvh_shape_diameter(mesh, faces, options, TriangleBvh(mesh.V, mesh.F));
 
   // A plain face-vertex structure is enough for ray casting, and unlike add_face() it
   // accepts non-manifold input, which SDF does not mind.
@@ -184,6 +185,16 @@ Eigen::VectorXd shape_diameter(const SurfaceMesh& mesh, const std::vector<int>& 
     if (v > 0.0 && std::isfinite(v)) out(slot[k]) = v;
   }
   return out;
+}
+
+Eigen::VectorXd detail::shape_diameter_with(const TriangleBvh& bvh, const SurfaceMesh& mesh,
+                                            const std::vector<int>& faces,
+                                            const SdfOptions& options) {
+  for (const int f : faces)
+    if (f < 0 || f >= mesh.num_faces())
+      throw InvalidInput("shape_diameter: face id " + std::to_string(f) + " out of range");
+  if (faces.empty()) return Eigen::VectorXd(0);
+  return bvh_shape_diameter(mesh, faces, options, bvh);
 }
 
 }  // namespace skelsym

@@ -39,6 +39,59 @@ TriangleBvh::TriangleBvh(const MatX3d& V, const MatX3i& F) {
   build(V, F, ext, order, 0, static_cast<int>(order.size()), 0);
 }
 
+// Rounded outwards to single precision, and padded by a hair of the box's size and position
+// besides: a slab test rounded the wrong way must not cull a triangle touching its box.
+void TriangleBvh::set_box(Node& node, const Vec3& lo, const Vec3& hi) {
+  for (int k = 0; k < 3; ++k) {
+    const double pad =
+        1e-6 * (hi[k] - lo[k]) + 1e-7 * std::max(std::abs(lo[k]), std::abs(hi[k])) + 1e-30;
+    node.lo[k] =
+        std::nextafter(static_cast<float>(lo[k] - pad), -std::numeric_limits<float>::infinity());
+    node.hi[k] =
+        std::nextafter(static_cast<float>(hi[k] + pad), std::numeric_limits<float>::infinity());
+  }
+}
+
+bool TriangleBvh::refit(const MatX3d& V, const MatX3i& F) {
+  // The faces a new tree would index must be the ones indexed.
+  std::vector<char> indexed(static_cast<std::size_t>(F.rows()), 0);
+  for (const int f : tri_face_) {
+    if (f >= F.rows()) return false;
+    indexed[static_cast<std::size_t>(f)] = 1;
+  }
+  for (int f = 0; f < F.rows(); ++f) {
+    const Vec3 p = V.row(F(f, 0)).transpose(), q = V.row(F(f, 1)).transpose(),
+               r = V.row(F(f, 2)).transpose();
+    const bool usable = (q - p).cross(r - p).squaredNorm() > 0.0 && (p + q + r).allFinite();
+    if (usable != (indexed[static_cast<std::size_t>(f)] != 0)) return false;
+  }
+  for (std::size_t i = 0; i < tri_.size(); ++i) {
+    const int f = tri_face_[i];
+    tri_[i] = {V.row(F(f, 0)).transpose(), V.row(F(f, 1)).transpose(), V.row(F(f, 2)).transpose()};
+  }
+  // Children follow their parent: from the last node back, each node's children are done.
+  // The exact double-precision bounds of each node are kept, so that every box is padded from
+  // its own extent, as a new tree's is.
+  std::vector<Vec3> lo(nodes_.size()), hi(nodes_.size());
+  for (std::size_t n = nodes_.size(); n-- > 0;) {
+    Node& node = nodes_[n];
+    if (node.count > 0) {
+      Vec3 a = Vec3::Constant(kInf), b = Vec3::Constant(-kInf);
+      for (int i = node.first; i < node.first + node.count; ++i) {
+        const Triangle& t = tri_[static_cast<std::size_t>(i)];
+        a = a.cwiseMin(t.a).cwiseMin(t.b).cwiseMin(t.c);
+        b = b.cwiseMax(t.a).cwiseMax(t.b).cwiseMax(t.c);
+      }
+      lo[n] = a, hi[n] = b;
+    } else {
+      const std::size_t c1 = n + 1, c2 = static_cast<std::size_t>(node.first);
+      lo[n] = lo[c1].cwiseMin(lo[c2]), hi[n] = hi[c1].cwiseMax(hi[c2]);
+    }
+    set_box(node, lo[n], hi[n]);
+  }
+  return true;
+}
+
 void TriangleBvh::build(const MatX3d& V, const MatX3i& F, const Extents& ext,
                         std::vector<int>& order, int begin, int end, int depth) {
   const std::vector<Vec3>& centroid = ext.centroid;
@@ -51,16 +104,7 @@ void TriangleBvh::build(const MatX3d& V, const MatX3i& F, const Extents& ext,
     clo = clo.cwiseMin(centroid[static_cast<std::size_t>(f)]),
     chi = chi.cwiseMax(centroid[static_cast<std::size_t>(f)]);
   }
-  // Rounded outwards to single precision, and padded by a hair of the box's size and position
-  // besides: a slab test rounded the wrong way must not cull a triangle touching its box.
-  for (int k = 0; k < 3; ++k) {
-    const double pad =
-        1e-6 * (hi[k] - lo[k]) + 1e-7 * std::max(std::abs(lo[k]), std::abs(hi[k])) + 1e-30;
-    nodes_[index].lo[k] =
-        std::nextafter(static_cast<float>(lo[k] - pad), -std::numeric_limits<float>::infinity());
-    nodes_[index].hi[k] =
-        std::nextafter(static_cast<float>(hi[k] + pad), std::numeric_limits<float>::infinity());
-  }
+  set_box(nodes_[index], lo, hi);
   if (end - begin <= kLeafSize) {
     nodes_[index].first = static_cast<std::int32_t>(tri_face_.size());
     nodes_[index].count = end - begin;

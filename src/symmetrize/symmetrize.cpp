@@ -11,17 +11,19 @@
 
 #include <Eigen/Geometry>
 
-#include "skelsym/core/exceptions.h"
+#include "../detail/parallel.h"
+#include "../detail/point_tree.h"
+#include "../detail/shape_diameter_with.h"
+#include "../detail/triangle_bvh.h"
 #include "detail/check_inputs.h"
 #include "detail/skinning_cache.h"
 #include "detail/untangle.h"
+#include "skelsym/core/exceptions.h"
 #include "skelsym/core/stopwatch.h"
 #include "skelsym/mesh/shape_diameter.h"
 #include "skelsym/skeleton/key_graph.h"
 #include "skelsym/skeleton/skeleton_paths.h"
 #include "skelsym/symmetrize/skeleton_mirror.h"
-#include "../detail/parallel.h"
-#include "../detail/point_tree.h"
 
 namespace skelsym {
 namespace {
@@ -155,14 +157,27 @@ std::vector<std::vector<int>> tip_region_faces(const SurfaceMesh& mesh, const Sk
   return out;
 }
 
-std::vector<double> region_sdf(const SurfaceMesh& mesh, const std::vector<std::vector<int>>& regions, int threads) {
+// The regions' mean SDFs, and the ray-casting tree they were measured with (null when every
+// region is empty): the output's measure refits the input's tree instead of building its own.
+struct RegionSdf {
+  std::vector<double> mean;
+  std::unique_ptr<detail::TriangleBvh> tree;
+};
+
+// `tree`: the mesh's tree if known (refitted to mesh), else null (then one is built).
+RegionSdf region_sdf(const SurfaceMesh& mesh, const std::vector<std::vector<int>>& regions,
+                     int threads, std::unique_ptr<detail::TriangleBvh> tree = nullptr) {
   std::vector<int> all;
   for (const auto& r : regions) all.insert(all.end(), r.begin(), r.end());
-  std::vector<double> out(regions.size(), kNaN);
-  if (all.empty()) return out;
+  RegionSdf result;
+  std::vector<double>& out = result.mean;
+  out.assign(regions.size(), kNaN);
+  if (all.empty()) return result;
   SdfOptions so;
   so.threads = threads;
-  const Eigen::VectorXd sdf = shape_diameter(mesh, all, so);
+  if (!tree) tree = std::make_unique<detail::TriangleBvh>(mesh.V, mesh.F);
+  const Eigen::VectorXd sdf = detail::shape_diameter_with(*tree, mesh, all, so);
+  result.tree = std::move(tree);
   std::size_t at = 0;
   for (std::size_t k = 0; k < regions.size(); ++k) {
     double sum = 0;
@@ -171,7 +186,7 @@ std::vector<double> region_sdf(const SurfaceMesh& mesh, const std::vector<std::v
       if (std::isfinite(sdf[static_cast<long>(at)])) sum += sdf[static_cast<long>(at)], ++n;
     if (n > 0) out[k] = sum / n;
   }
-  return out;
+  return result;
 }
 
 // The visible length of a limb, measured on the surface from its tip inwards: vertices are
@@ -692,7 +707,7 @@ static SymmetrizeResult symmetrize_with(const SurfaceMesh& mesh, const SkeletonG
           shortest_path(skeleton, c.joins[k][side], side == 0 ? c.pairs[k].a_node : c.pairs[k].b_node));
   const auto tips = tip_region_faces(mesh, skeleton, w.vertex_node, branches_before, 60);
   const bool side_threads = detail::resolve_threads(opt.threads) > 1;
-  std::future<std::vector<double>> sdf_before;
+  std::future<RegionSdf> sdf_before;
   if (side_threads)
     sdf_before = std::async(std::launch::async, [&mesh, &tips] { return region_sdf(mesh, tips, 1); });
   r.bone_thickness_scale = opt.equalize_thickness
@@ -989,8 +1004,13 @@ static SymmetrizeResult symmetrize_with(const SurfaceMesh& mesh, const SkeletonG
 
   // 5. Per-pair figures before and after.
   clock.restart();
-  const std::vector<double> sdf1 = region_sdf(r.mesh, tips, opt.threads);
-  const std::vector<double> sdf0 = sdf_before.valid() ? sdf_before.get() : region_sdf(mesh, tips, opt.threads);
+  RegionSdf before = sdf_before.valid() ? sdf_before.get() : region_sdf(mesh, tips, opt.threads);
+  // The output has the input's faces: the input's tree, refitted, serves it (the same hits as
+  // a new tree; camel: 1 ms instead of 5).
+  if (before.tree && !before.tree->refit(r.mesh.V, r.mesh.F)) before.tree.reset();
+  const std::vector<double> sdf1 =
+      region_sdf(r.mesh, tips, opt.threads, std::move(before.tree)).mean;
+  const std::vector<double>& sdf0 = before.mean;
   r.symmetric_map = reported_map.valid() ? reported_map.get() : pairing.complete(opt.threads);
   int violations = 0;
   for (int i = 0; i < nv; ++i)
