@@ -160,6 +160,30 @@ TEST_CASE("generated figures: partner limbs get one thickness and closer lengths
   CHECK(figures >= 4);
 }
 
+TEST_CASE("the report's tip SDFs show the thickness made equal", "[symmetrize][generated]") {
+  // Right limbs 20% thicker: each pair's mean SDF of the tip regions (the report's
+  // sdf_before / sdf_after) differs by about that before and by a few percent after. The
+  // output's values are measured with the input's ray-casting tree, refitted (measured
+  // 2026-12-23 on the 8 figures of the test above: 18-23% before, at most 4.0% after).
+  for (std::uint32_t seed = 1; seed <= 2; ++seed) {
+    FigureOptions fo = human_preset(seed);
+    fo.thickness_asymmetry = 0.2;
+    const Figure f = make_figure(fo);
+    const Chain c = run_chain(f.mesh);
+    REQUIRE(solved(f, c.backbone));
+    REQUIRE(!c.result.pairs.empty());
+    for (const PairMeasure& m : c.result.pairs) {
+      INFO("human " << seed << ": " << m.sdf_a_before << " / " << m.sdf_b_before << " -> "
+                    << m.sdf_a_after << " / " << m.sdf_b_after);
+      CHECK(std::abs(std::log(m.sdf_b_before / m.sdf_a_before)) > std::log(1.15));
+      CHECK(std::abs(std::log(m.sdf_b_after / m.sdf_a_after)) < std::log(1.05));
+      // Each side moved towards the other: the thin one thicker, the thick one thinner.
+      CHECK((m.sdf_a_after - m.sdf_a_before) * (m.sdf_b_before - m.sdf_a_before) > 0);
+      CHECK((m.sdf_b_after - m.sdf_b_before) * (m.sdf_a_before - m.sdf_b_before) > 0);
+    }
+  }
+}
+
 TEST_CASE("generated figures with 10 and 30 percent asymmetry get one thickness and closer lengths", "[symmetrize][generated][slow]") {
   // The issue's range: right limbs 10% or 30% longer and thicker. Measured (seeds 1-2, 4 solved
   // figures each): thickness within 0.7%; lengths 10% apart end up 0.6-5.7% apart (one leg
