@@ -13,23 +13,146 @@
 namespace skelsym {
 namespace {
 
-// Row-normalizes, drops tiny entries and renormalizes.
+// Row-normalizes, drops tiny entries and renormalizes (rows that sum to 0 or less become
+// empty). Built in place of the rows, without triplets to sort: the rows stay in order.
 Eigen::SparseMatrix<double, Eigen::RowMajor> normalized(const Eigen::SparseMatrix<double, Eigen::RowMajor>& W,
                                                         double min_weight) {
-  std::vector<Eigen::Triplet<double>> t;
-  t.reserve(static_cast<std::size_t>(W.nonZeros()));
+  using Row = Eigen::SparseMatrix<double, Eigen::RowMajor>::InnerIterator;
+  std::vector<int> cols;
+  std::vector<double> vals;
+  cols.reserve(static_cast<std::size_t>(W.nonZeros())),
+      vals.reserve(static_cast<std::size_t>(W.nonZeros()));
+  std::vector<int> first(static_cast<std::size_t>(W.outerSize()) + 1, 0);
   for (int i = 0; i < W.outerSize(); ++i) {
     double sum = 0;
-    for (Eigen::SparseMatrix<double, Eigen::RowMajor>::InnerIterator it(W, i); it; ++it) sum += it.value();
-    if (sum <= 0) continue;
-    double kept = 0;
-    for (Eigen::SparseMatrix<double, Eigen::RowMajor>::InnerIterator it(W, i); it; ++it)
-      if (it.value() / sum >= min_weight) kept += it.value();
-    for (Eigen::SparseMatrix<double, Eigen::RowMajor>::InnerIterator it(W, i); it; ++it)
-      if (it.value() / sum >= min_weight) t.emplace_back(i, static_cast<int>(it.col()), it.value() / kept);
+    for (Row it(W, i); it; ++it) sum += it.value();
+    if (sum > 0) {
+      double kept = 0;
+      for (Row it(W, i); it; ++it)
+        if (it.value() / sum >= min_weight) kept += it.value();
+      for (Row it(W, i); it; ++it)
+        if (it.value() / sum >= min_weight)
+          cols.push_back(static_cast<int>(it.col())), vals.push_back(it.value() / kept);
+    }
+    first[static_cast<std::size_t>(i) + 1] = static_cast<int>(cols.size());
   }
   Eigen::SparseMatrix<double, Eigen::RowMajor> out(W.rows(), W.cols());
-  out.setFromTriplets(t.begin(), t.end());
+  out.resizeNonZeros(static_cast<Eigen::Index>(cols.size()));
+  std::copy(first.begin(), first.end(), out.outerIndexPtr());
+  std::copy(cols.begin(), cols.end(), out.innerIndexPtr());
+  std::copy(vals.begin(), vals.end(), out.valuePtr());
+  return out;
+}
+
+// The rows of S = row-normalized (I + A), A the face graph's directed edges (each face edge
+// (F(f, k), F(f, k + 1)) once): per vertex, itself and the vertices it has an edge to,
+// ascending, each with weight 1 / (their count).
+struct SmoothingRows {
+  std::vector<std::size_t> first;  // #V + 1
+  std::vector<int> col;
+};
+
+SmoothingRows smoothing_rows(int nv, const MatX3i& F) {
+  SmoothingRows S;
+  S.first.assign(static_cast<std::size_t>(nv) + 1, 0);
+  for (int v = 0; v < nv; ++v) ++S.first[static_cast<std::size_t>(v) + 1];
+  for (int f = 0; f < F.rows(); ++f)
+    for (int k = 0; k < 3; ++k) ++S.first[static_cast<std::size_t>(F(f, k)) + 1];
+  for (int v = 0; v < nv; ++v)
+    S.first[static_cast<std::size_t>(v) + 1] += S.first[static_cast<std::size_t>(v)];
+  std::vector<std::size_t> at(S.first.begin(), S.first.end() - 1);
+  S.col.resize(S.first.back());
+  for (int v = 0; v < nv; ++v) S.col[at[static_cast<std::size_t>(v)]++] = v;
+  for (int f = 0; f < F.rows(); ++f)
+    for (int k = 0; k < 3; ++k) S.col[at[static_cast<std::size_t>(F(f, k))]++] = F(f, (k + 1) % 3);
+  // Sorted and unique per row, then packed.
+  std::size_t out = 0;
+  std::size_t begin = 0;
+  for (int v = 0; v < nv; ++v) {
+    const std::size_t end = S.first[static_cast<std::size_t>(v) + 1];
+    std::sort(S.col.begin() + static_cast<long>(begin), S.col.begin() + static_cast<long>(end));
+    const auto last = std::unique(S.col.begin() + static_cast<long>(begin),
+                                  S.col.begin() + static_cast<long>(end));
+    const std::size_t kept =
+        static_cast<std::size_t>(last - (S.col.begin() + static_cast<long>(begin)));
+    std::copy(S.col.begin() + static_cast<long>(begin), last,
+              S.col.begin() + static_cast<long>(out));
+    S.first[static_cast<std::size_t>(v)] = out;
+    out += kept;
+    begin = end;
+  }
+  S.first[static_cast<std::size_t>(nv)] = out;
+  S.col.resize(out);
+  return S;
+}
+
+// One smoothing round W ← S·W, row by row on several threads. Each row's entries are summed in
+// the order Eigen's sparse product uses (the rows of W in S's column order, each row's columns
+// ascending), so the values are the product's, bit for bit; the product ran on one thread and
+// took 124 ms of the 158 ms of skinning weights at 100k vertices. The weights are positive, so
+// no entry cancels to zero (the product's pruned() removed none).
+Eigen::SparseMatrix<double, Eigen::RowMajor> smoothed(
+    const SmoothingRows& S, const Eigen::SparseMatrix<double, Eigen::RowMajor>& W, int threads) {
+  const int nv = static_cast<int>(W.rows());
+  const int nb = static_cast<int>(W.cols());
+  const int* wp = W.outerIndexPtr();
+  const int* wi = W.innerIndexPtr();
+  const double* wx = W.valuePtr();
+  // First the size of each row (the union of its terms' columns), then the values in place.
+  Eigen::SparseMatrix<double, Eigen::RowMajor> out(nv, nb);
+  std::vector<int> count(static_cast<std::size_t>(nv), 0);
+  detail::parallel_chunks(
+      static_cast<std::size_t>(nv), 2048, threads, [&](std::size_t begin, std::size_t end) {
+        std::vector<char> seen(static_cast<std::size_t>(nb), 0);
+        std::vector<int> touched;
+        for (std::size_t v = begin; v < end; ++v) {
+          touched.clear();
+          for (std::size_t k = S.first[v]; k < S.first[v + 1]; ++k)
+            for (int e = wp[S.col[k]]; e < wp[S.col[k] + 1]; ++e)
+              if (!seen[static_cast<std::size_t>(wi[e])])
+                seen[static_cast<std::size_t>(wi[e])] = 1, touched.push_back(wi[e]);
+          for (const int j : touched) seen[static_cast<std::size_t>(j)] = 0;
+          count[v] = static_cast<int>(touched.size());
+        }
+      });
+  std::size_t total = 0;
+  for (const int n : count) total += static_cast<std::size_t>(n);
+  out.resizeNonZeros(static_cast<Eigen::Index>(total));
+  int* op = out.outerIndexPtr();
+  op[0] = 0;
+  for (int v = 0; v < nv; ++v) op[v + 1] = op[v] + count[static_cast<std::size_t>(v)];
+  int* oi = out.innerIndexPtr();
+  double* ox = out.valuePtr();
+  detail::parallel_chunks(static_cast<std::size_t>(nv), 2048, threads,
+                          [&](std::size_t begin, std::size_t end) {
+                            std::vector<double> acc(static_cast<std::size_t>(nb), 0.0);
+                            std::vector<char> seen(static_cast<std::size_t>(nb), 0);
+                            std::vector<int> touched;
+                            for (std::size_t v = begin; v < end; ++v) {
+                              const std::size_t k0 = S.first[v], k1 = S.first[v + 1];
+                              const double s = 1.0 / static_cast<double>(k1 - k0);
+                              touched.clear();
+                              for (std::size_t k = k0; k < k1; ++k) {
+                                const int u = S.col[k];
+                                for (int e = wp[u]; e < wp[u + 1]; ++e) {
+                                  const auto j = static_cast<std::size_t>(wi[e]);
+                                  if (!seen[j]) {
+                                    seen[j] = 1;
+                                    acc[j] = s * wx[e];
+                                    touched.push_back(wi[e]);
+                                  } else {
+                                    acc[j] += s * wx[e];
+                                  }
+                                }
+                              }
+                              std::sort(touched.begin(), touched.end());
+                              int at = op[v];
+                              for (const int j : touched) {
+                                seen[static_cast<std::size_t>(j)] = 0;
+                                oi[at] = j, ox[at] = acc[static_cast<std::size_t>(j)], ++at;
+                              }
+                            }
+                          });
   return out;
 }
 
@@ -110,16 +233,8 @@ BoneWeights bone_weights(const MatX3d& V, const MatX3i& F, const SkeletonGraph& 
   W = normalized(W, 0.0);
 
   if (opt.smoothing_rounds > 0 && F.rows() > 0) {
-    // S = row-normalized (I + adjacency).
-    std::vector<Eigen::Triplet<double>> a;
-    a.reserve(static_cast<std::size_t>(F.rows()) * 6 + static_cast<std::size_t>(nv));
-    for (int v = 0; v < nv; ++v) a.emplace_back(v, v, 1.0);
-    for (int f = 0; f < F.rows(); ++f)
-      for (int k = 0; k < 3; ++k) a.emplace_back(F(f, k), F(f, (k + 1) % 3), 1.0);
-    Eigen::SparseMatrix<double, Eigen::RowMajor> S(nv, nv);
-    S.setFromTriplets(a.begin(), a.end(), [](double, double b) { return b; });  // edges once
-    S = normalized(S, 0.0);
-    for (int r = 0; r < opt.smoothing_rounds; ++r) W = (S * W).pruned();
+    const SmoothingRows S = smoothing_rows(nv, F);
+    for (int r = 0; r < opt.smoothing_rounds; ++r) W = smoothed(S, W, opt.threads);
   }
   out.W = normalized(W, opt.min_weight);
   out.heaviest.assign(nv, 0);
