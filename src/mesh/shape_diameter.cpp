@@ -105,6 +105,12 @@ double face_sdf(const MatX3d& V, const MatX3i& F, const TriangleBvh& bvh, int f,
   return len.empty() ? nan : robust_mean(len, dev);
 }
 
+void check_faces(const SurfaceMesh& mesh, const std::vector<int>& faces) {
+  for (const int f : faces)
+    if (f < 0 || f >= mesh.num_faces())
+      throw InvalidInput("shape_diameter: face id " + std::to_string(f) + " out of range");
+}
+
 Eigen::VectorXd bvh_shape_diameter(const SurfaceMesh& mesh, const std::vector<int>& faces,
                                    const SdfOptions& options, const TriangleBvh& bvh) {
   // Vogel's disk with CGAL's default bias to the centre: radius i/n, angle i·(3 − √5)·π.
@@ -135,9 +141,7 @@ Eigen::VectorXd shape_diameter(const SurfaceMesh& mesh, const std::vector<int>& 
                                const SdfOptions& options) {
   Eigen::VectorXd out(static_cast<Eigen::Index>(faces.size()));
   if (faces.empty()) return out;
-  for (const int f : faces)
-    if (f < 0 || f >= mesh.num_faces())
-      throw InvalidInput("shape_diameter: face id " + std::to_string(f) + " out of range");
+  check_faces(mesh, faces);
   if (options.ray_caster == SdfRayCaster::Bvh)
     return bvh_shape_diameter(mesh, faces, options, TriangleBvh(mesh.V, mesh.F));
 
@@ -190,9 +194,7 @@ Eigen::VectorXd shape_diameter(const SurfaceMesh& mesh, const std::vector<int>& 
 Eigen::VectorXd detail::shape_diameter_with(const TriangleBvh& bvh, const SurfaceMesh& mesh,
                                             const std::vector<int>& faces,
                                             const SdfOptions& options) {
-  for (const int f : faces)
-    if (f < 0 || f >= mesh.num_faces())
-      throw InvalidInput("shape_diameter: face id " + std::to_string(f) + " out of range");
+  check_faces(mesh, faces);
   if (faces.empty()) return Eigen::VectorXd(0);
   return bvh_shape_diameter(mesh, faces, options, bvh);
 }

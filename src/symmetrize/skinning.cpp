@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <type_traits>
 
 #include <Eigen/Geometry>
 
@@ -98,23 +99,45 @@ Eigen::SparseMatrix<double, Eigen::RowMajor> smoothed(
   const int* wp = W.outerIndexPtr();
   const int* wi = W.innerIndexPtr();
   const double* wx = W.valuePtr();
-  // First the size of each row (the union of its terms' columns), then the values in place.
-  Eigen::SparseMatrix<double, Eigen::RowMajor> out(nv, nb);
-  std::vector<int> count(static_cast<std::size_t>(nv), 0);
-  detail::parallel_chunks(
-      static_cast<std::size_t>(nv), 2048, threads, [&](std::size_t begin, std::size_t end) {
-        std::vector<char> seen(static_cast<std::size_t>(nb), 0);
-        std::vector<int> touched;
-        for (std::size_t v = begin; v < end; ++v) {
-          touched.clear();
-          for (std::size_t k = S.first[v]; k < S.first[v + 1]; ++k)
-            for (int e = wp[S.col[k]]; e < wp[S.col[k] + 1]; ++e)
-              if (!seen[static_cast<std::size_t>(wi[e])])
-                seen[static_cast<std::size_t>(wi[e])] = 1, touched.push_back(wi[e]);
-          for (const int j : touched) seen[static_cast<std::size_t>(j)] = 0;
-          count[v] = static_cast<int>(touched.size());
+  // Row v's terms s · W(u, j) for u in S's row v (ascending), j in W's row u (ascending):
+  // `touched` gets the columns met, in the order met, and with `values` their sums go into
+  // `acc`. `seen` is all zero on entry and on return.
+  auto merge_row = [&](auto values, std::size_t v, std::vector<double>& acc, std::vector<char>& seen,
+                       std::vector<int>& touched) {
+    const std::size_t k0 = S.first[v], k1 = S.first[v + 1];
+    const double s = 1.0 / static_cast<double>(k1 - k0);
+    touched.clear();
+    for (std::size_t k = k0; k < k1; ++k)
+      for (int e = wp[S.col[k]]; e < wp[S.col[k] + 1]; ++e) {
+        const auto j = static_cast<std::size_t>(wi[e]);
+        if (!seen[j]) {
+          seen[j] = 1;
+          if constexpr (decltype(values)::value) acc[j] = s * wx[e];
+          touched.push_back(wi[e]);
+        } else if constexpr (decltype(values)::value) {
+          acc[j] += s * wx[e];
         }
-      });
+      }
+    for (const int j : touched) seen[static_cast<std::size_t>(j)] = 0;
+  };
+  // Each row merged twice, for its size and then for its values in place: a buffer sized for
+  // the terms (not the sums) held up to 40 MB per round at 100k vertices, zeroed and paged in.
+  auto each_row = [&](auto values, auto&& use) {
+    detail::parallel_chunks(static_cast<std::size_t>(nv), 2048, threads, [&](std::size_t begin, std::size_t end) {
+      std::vector<double> acc(static_cast<std::size_t>(nb), 0.0);
+      std::vector<char> seen(static_cast<std::size_t>(nb), 0);
+      std::vector<int> touched;
+      for (std::size_t v = begin; v < end; ++v) {
+        merge_row(values, v, acc, seen, touched);
+        use(v, acc, touched);
+      }
+    });
+  };
+  std::vector<int> count(static_cast<std::size_t>(nv), 0);
+  each_row(std::false_type{}, [&](std::size_t v, const std::vector<double>&, const std::vector<int>& cols) {
+    count[v] = static_cast<int>(cols.size());
+  });
+  Eigen::SparseMatrix<double, Eigen::RowMajor> out(nv, nb);
   std::size_t total = 0;
   for (const int n : count) total += static_cast<std::size_t>(n);
   out.resizeNonZeros(static_cast<Eigen::Index>(total));
@@ -123,36 +146,11 @@ Eigen::SparseMatrix<double, Eigen::RowMajor> smoothed(
   for (int v = 0; v < nv; ++v) op[v + 1] = op[v] + count[static_cast<std::size_t>(v)];
   int* oi = out.innerIndexPtr();
   double* ox = out.valuePtr();
-  detail::parallel_chunks(static_cast<std::size_t>(nv), 2048, threads,
-                          [&](std::size_t begin, std::size_t end) {
-                            std::vector<double> acc(static_cast<std::size_t>(nb), 0.0);
-                            std::vector<char> seen(static_cast<std::size_t>(nb), 0);
-                            std::vector<int> touched;
-                            for (std::size_t v = begin; v < end; ++v) {
-                              const std::size_t k0 = S.first[v], k1 = S.first[v + 1];
-                              const double s = 1.0 / static_cast<double>(k1 - k0);
-                              touched.clear();
-                              for (std::size_t k = k0; k < k1; ++k) {
-                                const int u = S.col[k];
-                                for (int e = wp[u]; e < wp[u + 1]; ++e) {
-                                  const auto j = static_cast<std::size_t>(wi[e]);
-                                  if (!seen[j]) {
-                                    seen[j] = 1;
-                                    acc[j] = s * wx[e];
-                                    touched.push_back(wi[e]);
-                                  } else {
-                                    acc[j] += s * wx[e];
-                                  }
-                                }
-                              }
-                              std::sort(touched.begin(), touched.end());
-                              int at = op[v];
-                              for (const int j : touched) {
-                                seen[static_cast<std::size_t>(j)] = 0;
-                                oi[at] = j, ox[at] = acc[static_cast<std::size_t>(j)], ++at;
-                              }
-                            }
-                          });
+  each_row(std::true_type{}, [&](std::size_t v, const std::vector<double>& acc, std::vector<int>& cols) {
+    std::sort(cols.begin(), cols.end());  // a row's columns ascending
+    int at = op[v];
+    for (const int j : cols) oi[at] = j, ox[at] = acc[static_cast<std::size_t>(j)], ++at;
+  });
   return out;
 }
 
