@@ -14,6 +14,12 @@ constexpr int kLeafSize = 4;
 constexpr int kSahDepth = 48;  // then at most log2(2^31 / 4) median levels: depth < 80
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
+// The faces the tree indexes: no plane, no hit (CGAL's tree leaves such faces out too); nor
+// from a face with a non-finite corner, which would also poison the boxes above it.
+bool indexable(const Vec3& p, const Vec3& q, const Vec3& r) {
+  return (q - p).cross(r - p).squaredNorm() > 0.0 && (p + q + r).allFinite();
+}
+
 }  // namespace
 
 TriangleBvh::TriangleBvh(const MatX3d& V, const MatX3i& F) {
@@ -25,9 +31,7 @@ TriangleBvh::TriangleBvh(const MatX3d& V, const MatX3i& F) {
   for (int f = 0; f < F.rows(); ++f) {
     const Vec3 p = V.row(F(f, 0)).transpose(), q = V.row(F(f, 1)).transpose(),
                r = V.row(F(f, 2)).transpose();
-    // No plane, no hit (CGAL's tree leaves such faces out too); nor from a face with a
-    // non-finite corner, which would also poison the boxes above it.
-    if (!((q - p).cross(r - p).squaredNorm() > 0.0) || !(p + q + r).allFinite()) continue;
+    if (!indexable(p, q, r)) continue;
     const auto i = static_cast<std::size_t>(f);
     ext.centroid[i] = (p + q + r) / 3.0;
     ext.lo[i] = p.cwiseMin(q).cwiseMin(r), ext.hi[i] = p.cwiseMax(q).cwiseMax(r);
@@ -62,8 +66,7 @@ bool TriangleBvh::refit(const MatX3d& V, const MatX3i& F) {
   for (int f = 0; f < F.rows(); ++f) {
     const Vec3 p = V.row(F(f, 0)).transpose(), q = V.row(F(f, 1)).transpose(),
                r = V.row(F(f, 2)).transpose();
-    const bool usable = (q - p).cross(r - p).squaredNorm() > 0.0 && (p + q + r).allFinite();
-    if (usable != (indexed[static_cast<std::size_t>(f)] != 0)) return false;
+    if (indexable(p, q, r) != (indexed[static_cast<std::size_t>(f)] != 0)) return false;
   }
   for (std::size_t i = 0; i < tri_.size(); ++i) {
     const int f = tri_face_[i];
