@@ -4,9 +4,8 @@
 #include <vector>
 
 #include <Eigen/Geometry>
-#include <Eigen/OrderingMethods>
-#include <Eigen/SparseCholesky>
 
+#include "detail/subtree_ldlt.h"
 #include "skelsym/core/exceptions.h"
 #include "skelsym/core/stopwatch.h"
 
@@ -20,20 +19,6 @@ extern "C" int openblas_get_num_threads() __attribute__((weak));
 
 namespace skelsym {
 namespace {
-
-// Approximate minimum degree ordering of a matrix whose pattern is already symmetric, as
-// SimplicialLDLT hands it over (the full matrix expanded from one triangle). Eigen's
-// AMDOrdering first forms the pattern of A + Aᵀ, which is then A's own pattern: AMD reads
-// only the pattern, so skipping that step gives the same permutation. It took about a third of
-// the deformation stage (perf, man.off).
-struct SymmetricPatternAmd {
-  using PermutationType = Eigen::PermutationMatrix<Eigen::Dynamic, Eigen::Dynamic, int>;
-  template <typename MatrixType>
-  void operator()(const MatrixType& symmetric, PermutationType& perm) {
-    Eigen::SparseMatrix<double, Eigen::ColMajor, int> work = symmetric;  // AMD overwrites its input
-    Eigen::internal::minimum_degree_ordering(work, perm);
-  }
-};
 
 #ifdef SKELSYM_HAVE_CHOLMOD
 // CHOLMOD's supernodal Cholesky with AMD ordering only (its default also tries METIS on
@@ -102,7 +87,7 @@ struct LaplacianDeformer::Impl {
   std::vector<double*> diagonal_slot;
   double prepare_seconds = 0.0;
   bool supernodal = false;
-  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>, Eigen::Lower, SymmetricPatternAmd> simplicial;
+  detail::SubtreeLdlt simplicial;
   bool simplicial_analyzed = false;
 #ifdef SKELSYM_HAVE_CHOLMOD
   std::unique_ptr<AmdSupernodal> cholmod_solver;
@@ -148,7 +133,7 @@ LaplacianDeformer::LaplacianDeformer(const MatX3d& V, const MatX3i& F, const Lap
   }
 #endif
   if (!m.supernodal) {
-    m.simplicial.analyzePattern(m.A);
+    m.simplicial.analyze(m.A, m.opt.threads);
     m.simplicial_analyzed = true;
   }
   m.prepare_seconds = clock.seconds();
@@ -170,32 +155,32 @@ MatX3d LaplacianDeformer::deform(const MatX3d& targets, const Eigen::VectorXd& w
   for (long i = 0; i < n; ++i) *m.diagonal_slot[static_cast<std::size_t>(i)] = m.diagonal[static_cast<std::size_t>(i)] + w[i];
   const Eigen::MatrixXd rhs = m.DL + w.asDiagonal() * Eigen::MatrixXd(targets);
   double factor_seconds = 0.0;
-  const char* solver_name = "eigen-simplicial-ldlt";
-  // Factors A numerically, then solves for x, y, z; an empty result when either step fails.
-  auto solve_with = [&](auto& solver) {
-    solver.factorize(m.A);
-    if (solver.info() != Eigen::Success) return Eigen::MatrixXd();
-    factor_seconds = clock.seconds();
-    clock.restart();
-    Eigen::MatrixXd X = solver.solve(rhs);
-    if (solver.info() != Eigen::Success || !X.allFinite()) return Eigen::MatrixXd();
-    return X;
-  };
+  const char* solver_name = "subtree-ldlt";
   Eigen::MatrixXd X;
 #ifdef SKELSYM_HAVE_CHOLMOD
   if (m.supernodal) {
     const OneBlasThread one_thread;
-    X = solve_with(*m.cholmod_solver);
+    m.cholmod_solver->factorize(m.A);
+    if (m.cholmod_solver->info() == Eigen::Success) {
+      factor_seconds = clock.seconds();
+      clock.restart();
+      X = m.cholmod_solver->solve(rhs);
+      if (m.cholmod_solver->info() != Eigen::Success || !X.allFinite()) X.resize(0, 0);
+    }
     if (X.size() != 0) solver_name = "cholmod-supernodal";
   }
 #endif
   if (X.size() == 0) {
     if (!m.simplicial_analyzed) {
-      m.simplicial.analyzePattern(m.A);
+      m.simplicial.analyze(m.A, m.opt.threads);
       m.simplicial_analyzed = true;
     }
-    X = solve_with(m.simplicial);
-    if (X.size() == 0) throw SolverError("laplacian_deform: factorization or solve failed");
+    if (!m.simplicial.factorize(m.A))
+      throw SolverError("laplacian_deform: factorization failed (a pivot vanished)");
+    factor_seconds = clock.seconds();
+    clock.restart();
+    X = m.simplicial.solve(rhs);
+    if (!X.allFinite()) throw SolverError("laplacian_deform: the solve produced non-finite values");
   }
   if (stats) *stats = {m.prepare_seconds, factor_seconds, clock.seconds(), m.A.nonZeros(), solver_name};
   return X;

@@ -862,8 +862,11 @@ static SymmetrizeResult symmetrize_with(const SurfaceMesh& mesh, const SkeletonG
   // What the deformation needs of M_S alone (Δ, ΔΔ, the symbolic factorization) is prepared
   // on a thread of its own while the reflection runs (bit for bit the same result).
   std::future<LaplacianDeformer> deformer_ready;
+  LaplacianOptions laplacian = opt.laplacian;
+  laplacian.threads = opt.threads;
   if (!opt.skeleton_only && side_threads)
-    deformer_ready = std::async(std::launch::async, [&VS, &F, &opt] { return LaplacianDeformer(VS, F, opt.laplacian); });
+    deformer_ready = std::async(
+        std::launch::async, [&VS, &F, &laplacian] { return LaplacianDeformer(VS, F, laplacian); });
 
   // 3. The reflected shape M_R and the vertex correspondence M_S ↔ M_R (SIS §5.2).
   report_progress(opt.progress, "reflection", 0);
@@ -985,7 +988,8 @@ static SymmetrizeResult symmetrize_with(const SurfaceMesh& mesh, const SkeletonG
   clock.restart();
   r.mesh = mesh;
   if (!opt.skeleton_only) {
-    LaplacianDeformer deformer = deformer_ready.valid() ? deformer_ready.get() : LaplacianDeformer(VS, F, opt.laplacian);
+    LaplacianDeformer deformer =
+        deformer_ready.valid() ? deformer_ready.get() : LaplacianDeformer(VS, F, laplacian);
     r.mesh.V = deformer.deform(targets, weight, &r.laplacian);
   } else {
     r.mesh.V = VS;

@@ -47,11 +47,11 @@ TEST_CASE("the supernodal and the simplicial factorization give the same deforma
   LaplacianStats s0, s1;
   const MatX3d X0 = laplacian_deform(p.mesh.V, p.mesh.F, p.targets, p.weights, simplicial, &s0);
   const MatX3d X1 = laplacian_deform(p.mesh.V, p.mesh.F, p.targets, p.weights, supernodal, &s1);
-  CHECK(std::string(s0.solver) == "eigen-simplicial-ldlt");
+  CHECK(std::string(s0.solver) == "subtree-ldlt");
   // Supernodal falls back to the simplicial factor without CHOLMOD or OpenBLAS (a build
   // option), so either name is right; CI's build has both.
   const std::string used = s1.solver;
-  CHECK((used == "cholmod-supernodal" || used == "eigen-simplicial-ldlt"));
+  CHECK((used == "cholmod-supernodal" || used == "subtree-ldlt"));
   WARN("supernodal request solved by " << used);
   const double d = bounding_box_diagonal(p.mesh.V);
   CHECK((X0 - X1).cwiseAbs().maxCoeff() <= 1e-9 * d);
@@ -67,7 +67,7 @@ TEST_CASE("Auto switches to the supernodal factorization only on large meshes", 
   LaplacianOptions o;  // Auto
   LaplacianStats small, large;
   laplacian_deform(p.mesh.V, p.mesh.F, p.targets, p.weights, o, &small);
-  CHECK(std::string(small.solver) == "eigen-simplicial-ldlt");  // 4930 vertices, below the switch
+  CHECK(std::string(small.solver) == "subtree-ldlt");  // 4930 vertices, below the switch
   o.supernodal_above_vertices = 1000;
   const MatX3d X = laplacian_deform(p.mesh.V, p.mesh.F, p.targets, p.weights, o, &large);
   LaplacianOptions forced;
@@ -118,6 +118,22 @@ TEST_CASE("a prepared deformer gives laplacian_deform's result for every set of 
     CHECK(s.prepare_seconds > 0.0);
     CHECK_THROWS_AS(deformer.deform(p.targets.topRows(10), p.weights), InvalidInput);
   }
+}
+
+TEST_CASE("the simplicial deformation gives the same bits on any number of threads",
+          "[symmetrize][laplacian]") {
+  // Its factorization splits the elimination tree between the threads (camel's splits).
+  const Problem p = wave("meshes/cgal/camel.off");
+  LaplacianOptions o;
+  o.solver = LaplacianSolver::Simplicial;
+  o.threads = 1;
+  const MatX3d X1 = laplacian_deform(p.mesh.V, p.mesh.F, p.targets, p.weights, o);
+  o.threads = 2;
+  LaplacianStats s;
+  const MatX3d X2 = laplacian_deform(p.mesh.V, p.mesh.F, p.targets, p.weights, o, &s);
+  CHECK(std::string(s.solver) == "subtree-ldlt");
+  CHECK(X1 == X2);
+  CHECK((X1 - p.mesh.V).cwiseAbs().maxCoeff() > 0.0);
 }
 
 TEST_CASE("laplacian_deform refuses mismatched or negative input", "[symmetrize][laplacian]") {

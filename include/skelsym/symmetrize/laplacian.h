@@ -20,8 +20,11 @@ Eigen::SparseMatrix<double> cotangent_laplacian(const MatX3d& V, const MatX3i& F
 
 /// Sparse Cholesky used by `laplacian_deform`.
 enum class LaplacianSolver {
-  Auto,        ///< Supernodal from `supernodal_above_vertices` vertices on, else Simplicial
-  Simplicial,  ///< Eigen's SimplicialLDLT (AMD ordering)
+  Auto,  ///< Supernodal from `supernodal_above_vertices` vertices on, else Simplicial
+  /// skelsym's LDLᵀ (AMD ordering, the algorithm of Eigen's SimplicialLDLT): the rows of
+  /// disjoint subtrees of the elimination tree are factored on `threads` threads, with the
+  /// same result for any thread count
+  Simplicial,
   /// CHOLMOD's supernodal Cholesky (AMD ordering), when skelsym was built with CHOLMOD and
   /// OpenBLAS is the BLAS it runs on; else, or if a pivot vanishes, Simplicial.
   Supernodal,
@@ -39,6 +42,9 @@ struct LaplacianOptions {
   /// Auto's switch: measured on this machine, the supernodal factor is 1.3–1.8 times slower
   /// at 10k–70k vertices and 1.4 / 5 times faster at 104k / 416k (docs/benchmarks.md).
   long supernodal_above_vertices = 80000;
+  /// Threads of the Simplicial factorization (0 = all hardware threads); the result does not
+  /// depend on it.
+  int threads = 0;
 };
 
 /// What the solve took.
@@ -46,7 +52,7 @@ struct LaplacianStats {
   double prepare_seconds = 0.0;  ///< Δ, ΔᵀΔ and the symbolic factorization (LaplacianDeformer's constructor)
   double factor_seconds = 0.0, solve_seconds = 0.0;
   long nonzeros = 0;  ///< of the normal matrix ΔᵀΔ + diag(W)
-  const char* solver = "";  ///< "cholmod-supernodal" or "eigen-simplicial-ldlt"
+  const char* solver = "";  ///< "cholmod-supernodal" or "subtree-ldlt"
 };
 
 /// Solves SIS Eq. 4 with Δ and L = Δ·V taken on `V` itself.

@@ -1,0 +1,264 @@
+#include "detail/subtree_ldlt.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <thread>
+
+#include <Eigen/OrderingMethods>
+
+#include "../detail/parallel.h"
+
+namespace skelsym::detail {
+namespace {
+
+// How the elimination tree is cut: subtrees handed to the threads (by LPT, heaviest first to
+// the least loaded) and the nodes above them, factored after the threads join. The heaviest
+// subtree's root moves up into the top set until the estimated time (top + most loaded
+// thread) stops improving for a while. Work per column: the square of its count of
+// entries (the updates the column takes part in).
+struct TreeCut {
+  std::vector<int> owner;  // per node: its thread, or -1 for the top set
+  int threads = 1;
+};
+
+TreeCut cut_tree(const std::vector<int>& parent, const std::vector<int>& Lp, int threads) {
+  const int n = static_cast<int>(parent.size());
+  TreeCut cut;
+  cut.owner.assign(static_cast<std::size_t>(n), 0);
+  if (threads <= 1 || n < 2) return cut;
+  std::vector<double> own(static_cast<std::size_t>(n)), below(static_cast<std::size_t>(n));
+  for (int j = 0; j < n; ++j) {
+    const double c = Lp[j + 1] - Lp[j] + 1.0;
+    own[j] = below[j] = c * c;
+  }
+  // Parents have larger indices than their children.
+  for (int j = 0; j < n; ++j)
+    if (parent[j] >= 0) below[parent[j]] += below[j];
+  std::vector<std::vector<int>> children(static_cast<std::size_t>(n));
+  std::vector<int> tasks;
+  double total = 0;
+  for (int j = 0; j < n; ++j) {
+    if (parent[j] >= 0)
+      children[parent[j]].push_back(j);
+    else
+      tasks.push_back(j), total += below[j];
+  }
+  auto heavier = [&](int a, int b) {
+    return below[a] > below[b] || (below[a] == below[b] && a < b);
+  };
+  // LPT assignment of the current tasks: the most loaded thread's work, and the owners.
+  auto assign = [&](const std::vector<int>& sorted, std::vector<int>* bin_of) {
+    std::vector<double> load(static_cast<std::size_t>(threads), 0.0);
+    for (const int t : sorted) {
+      const auto least = std::min_element(load.begin(), load.end()) - load.begin();
+      load[least] += below[t];
+      if (bin_of) (*bin_of)[t] = static_cast<int>(least);
+    }
+    return *std::max_element(load.begin(), load.end());
+  };
+  std::vector<int> best_tasks = tasks, best_top;
+  double top = 0, best_time = total;
+  std::vector<int> popped;
+  // Bounded: past a quarter of the work in the top set no cut can beat 4/3 of the ideal, and
+  // meshes' trees reach their best cut well before that (camel: 7% on top, 1.8× estimated).
+  for (int step = 0; step < n && top < 0.25 * total; ++step) {
+    std::sort(tasks.begin(), tasks.end(), heavier);
+    const double time = top + assign(tasks, nullptr);
+    if (time < best_time) best_time = time, best_tasks = tasks, best_top = popped;
+    const int h = tasks.front();
+    tasks.erase(tasks.begin());
+    top += own[h];
+    popped.push_back(h);
+    tasks.insert(tasks.end(), children[h].begin(), children[h].end());
+    if (tasks.empty()) break;
+  }
+  // Not worth a thread's start below a 10% gain.
+  if (best_time > 0.9 * total) return cut;
+  std::vector<int> bin(static_cast<std::size_t>(n), -1);
+  assign(best_tasks, &bin);
+  std::vector<char> in_top(static_cast<std::size_t>(n), 0);
+  for (const int t : best_top) in_top[t] = 1;
+  // Top-down (parents after children in index order, so downwards is decreasing index).
+  for (int j = n - 1; j >= 0; --j) {
+    if (in_top[j])
+      cut.owner[j] = -1;
+    else if (bin[j] >= 0)
+      cut.owner[j] = bin[j];
+    else
+      cut.owner[j] = cut.owner[parent[j]];  // parent[j] ≥ 0: roots are tasks or in the top set
+  }
+  cut.threads = threads;
+  return cut;
+}
+
+}  // namespace
+
+void SubtreeLdlt::analyze(const Eigen::SparseMatrix<double>& A, int threads) {
+  n_ = static_cast<int>(A.rows());
+  const int n = n_;
+  // AMD on A's own pattern (already symmetric).
+  Eigen::PermutationMatrix<Eigen::Dynamic, Eigen::Dynamic, int> P;
+  {
+    Eigen::SparseMatrix<double> work = A;  // the ordering overwrites its input
+    Eigen::internal::minimum_degree_ordering(work, P);
+  }
+  // Eigen's convention (SimplicialLDLT factors P⁻¹ A P⁻ᵀ... with m_P = P.inverse()): the
+  // ordering's indices are the elimination order, entry k = the old index eliminated k-th.
+  iperm_.assign(P.indices().data(), P.indices().data() + n);
+  perm_.assign(static_cast<std::size_t>(n), 0);
+  for (int k = 0; k < n; ++k) perm_[iperm_[k]] = k;
+
+  // The upper triangle of C = A permuted, by column, each entry remembering its source. A is
+  // symmetric, so its column iperm_[a] is row a of C: walking a upwards fills every column
+  // of C with its rows in increasing order (the reach is then walked in a fixed order).
+  const int* outer = A.outerIndexPtr();
+  const int* inner = A.innerIndexPtr();
+  Cp_.assign(static_cast<std::size_t>(n) + 1, 0);
+  for (int j = 0; j < n; ++j)
+    for (int p = outer[j]; p < outer[j + 1]; ++p)
+      if (perm_[inner[p]] >= perm_[j]) ++Cp_[perm_[inner[p]] + 1];
+  for (int k = 0; k < n; ++k) Cp_[k + 1] += Cp_[k];
+  Ci_.assign(static_cast<std::size_t>(Cp_[n]), 0);
+  Csrc_.assign(Ci_.size(), 0);
+  std::vector<int> next(Cp_.begin(), Cp_.end() - 1);
+  for (int a = 0; a < n; ++a) {
+    const int j = iperm_[a];
+    for (int p = outer[j]; p < outer[j + 1]; ++p) {
+      const int b = perm_[inner[p]];
+      if (b < a) continue;
+      Ci_[next[b]] = a;
+      Csrc_[next[b]++] = p;
+    }
+  }
+  Cx_.assign(Ci_.size(), 0.0);
+
+  // Elimination tree and column counts (each row's reach, marked with the row).
+  parent_.assign(static_cast<std::size_t>(n), -1);
+  flag_.assign(static_cast<std::size_t>(n), -1);
+  std::vector<int> nz(static_cast<std::size_t>(n), 0);
+  for (int k = 0; k < n; ++k) {
+    flag_[k] = k;
+    for (int p = Cp_[k]; p < Cp_[k + 1]; ++p) {
+      for (int i = Ci_[p]; flag_[i] != k; i = parent_[i]) {
+        if (parent_[i] == -1) parent_[i] = k;
+        ++nz[i];
+        flag_[i] = k;
+      }
+    }
+  }
+  Lp_.assign(static_cast<std::size_t>(n) + 1, 0);
+  for (int k = 0; k < n; ++k) Lp_[k + 1] = Lp_[k] + nz[k];
+  Li_.assign(static_cast<std::size_t>(Lp_[n]), 0);
+  Lx_.assign(Li_.size(), 0.0);
+  D_.assign(static_cast<std::size_t>(n), 0.0);
+  filled_.assign(static_cast<std::size_t>(n), 0);
+  Y_.assign(static_cast<std::size_t>(n), 0.0);
+
+  const TreeCut cut = cut_tree(parent_, Lp_, resolve_threads(threads));
+  rows_.assign(static_cast<std::size_t>(cut.threads), {});
+  top_rows_.clear();
+  for (int k = 0; k < n; ++k) {
+    if (cut.owner[k] < 0)
+      top_rows_.push_back(k);
+    else
+      rows_[static_cast<std::size_t>(cut.owner[k])].push_back(k);
+  }
+}
+
+bool SubtreeLdlt::factor_rows(const std::vector<int>& rows, std::vector<int>& pattern) {
+  // The reach of row k holds descendants of k only, and the rows written into their columns
+  // so far too: two threads' subtrees share no entry of Y, flag, L or D.
+  const int n = n_;
+  for (const int k : rows) {
+    int top = n;
+    flag_[k] = k;
+    for (int p = Cp_[k]; p < Cp_[k + 1]; ++p) {
+      int i = Ci_[p];
+      Y_[i] += Cx_[p];
+      int len = 0;
+      for (; flag_[i] != k; i = parent_[i]) pattern[len++] = i, flag_[i] = k;
+      while (len > 0) pattern[--top] = pattern[--len];
+    }
+    double d = Y_[k];
+    Y_[k] = 0.0;
+    for (; top < n; ++top) {
+      const int i = pattern[top];
+      const double yi = Y_[i];
+      Y_[i] = 0.0;
+      const int end = Lp_[i] + filled_[i];
+      for (int p = Lp_[i]; p < end; ++p) Y_[Li_[p]] -= Lx_[p] * yi;
+      const double l = yi / D_[i];
+      d -= l * yi;
+      Li_[end] = k;
+      Lx_[end] = l;
+      ++filled_[i];
+    }
+    if (d == 0.0 || !std::isfinite(d)) return false;
+    D_[k] = d;
+  }
+  return true;
+}
+
+bool SubtreeLdlt::factorize(const Eigen::SparseMatrix<double>& A) {
+  const double* values = A.valuePtr();
+  for (std::size_t p = 0; p < Cx_.size(); ++p) Cx_[p] = values[Csrc_[p]];
+  std::fill(filled_.begin(), filled_.end(), 0);
+  std::fill(flag_.begin(), flag_.end(), -1);
+  std::fill(Y_.begin(), Y_.end(), 0.0);
+  std::vector<char> ok(rows_.size(), 1);
+  std::vector<std::vector<int>> patterns(rows_.size(),
+                                         std::vector<int>(static_cast<std::size_t>(n_)));
+  // One item per thread's rows; the exceptions are none (allocations happen above).
+  parallel_for(rows_.size(), static_cast<int>(rows_.size()),
+               [&](std::size_t t) { ok[t] = factor_rows(rows_[t], patterns[t]) ? 1 : 0; });
+  if (std::find(ok.begin(), ok.end(), 0) != ok.end()) return false;
+  return factor_rows(top_rows_, patterns[0]);
+}
+
+namespace {
+
+// L D Lᵀ x = b in place for the right-hand sides stored row by row (M of them side by side;
+// M fixed at compile time for the common case of x, y, z).
+template <int M>
+void solve_in_place(int n, long m_runtime, const std::vector<int>& Lp, const std::vector<int>& Li,
+                    const std::vector<double>& Lx, const std::vector<double>& D, double* X) {
+  const long m = M > 0 ? M : m_runtime;
+  for (int j = 0; j < n; ++j) {
+    const double* xj = X + j * m;
+    for (int p = Lp[j]; p < Lp[j + 1]; ++p) {
+      double* xi = X + static_cast<long>(Li[p]) * m;
+      for (long c = 0; c < m; ++c) xi[c] -= Lx[p] * xj[c];
+    }
+  }
+  for (int j = 0; j < n; ++j)
+    for (long c = 0; c < m; ++c) X[j * m + c] /= D[j];
+  for (int j = n - 1; j >= 0; --j) {
+    double* xj = X + j * m;
+    for (int p = Lp[j]; p < Lp[j + 1]; ++p) {
+      const double* xi = X + static_cast<long>(Li[p]) * m;
+      for (long c = 0; c < m; ++c) xj[c] -= Lx[p] * xi[c];
+    }
+  }
+}
+
+}  // namespace
+
+Eigen::MatrixXd SubtreeLdlt::solve(const Eigen::MatrixXd& B) const {
+  const int n = n_;
+  const long m = B.cols();
+  // Work copy in the elimination order, the right-hand sides of one row side by side.
+  std::vector<double> X(static_cast<std::size_t>(n * m));
+  for (int k = 0; k < n; ++k)
+    for (long c = 0; c < m; ++c) X[k * m + c] = B(iperm_[k], c);
+  if (m == 3)
+    solve_in_place<3>(n, m, Lp_, Li_, Lx_, D_, X.data());
+  else
+    solve_in_place<0>(n, m, Lp_, Li_, Lx_, D_, X.data());
+  Eigen::MatrixXd out(n, m);
+  for (int k = 0; k < n; ++k)
+    for (long c = 0; c < m; ++c) out(iperm_[k], c) = X[k * m + c];
+  return out;
+}
+
+}  // namespace skelsym::detail
