@@ -13,10 +13,11 @@ namespace skelsym::detail {
 namespace {
 
 // How the elimination tree is cut: subtrees handed to the threads (by LPT, heaviest first to
-// the least loaded) and the nodes above them, factored after the threads join. The heaviest
-// subtree's root moves up into the top set until the estimated time (top + most loaded
-// thread) stops improving for a while. Work per column: the square of its count of
-// entries (the updates the column takes part in).
+// the least loaded) and the nodes above them, factored after the threads join. Starting from
+// the roots, the heaviest subtree's root moves up into the top set, again and again; the cut
+// kept is the one whose estimated time is least, top + max(heaviest subtree, subtrees / threads)
+// (LPT's lower bound, O(log n) a step). Work per column: the square of its count of entries
+// (the updates the column takes part in).
 struct TreeCut {
   std::vector<int> owner;  // per node: its thread, or -1 for the top set
   int threads = 1;
@@ -35,51 +36,61 @@ TreeCut cut_tree(const std::vector<int>& parent, const std::vector<int>& Lp, int
   // Parents have larger indices than their children.
   for (int j = 0; j < n; ++j)
     if (parent[j] >= 0) below[parent[j]] += below[j];
-  std::vector<std::vector<int>> children(static_cast<std::size_t>(n));
-  std::vector<int> tasks;
-  double total = 0;
-  for (int j = 0; j < n; ++j) {
-    if (parent[j] >= 0)
-      children[parent[j]].push_back(j);
-    else
-      tasks.push_back(j), total += below[j];
+  std::vector<int> child_start(static_cast<std::size_t>(n) + 1, 0),
+      children(static_cast<std::size_t>(n));
+  for (int j = 0; j < n; ++j)
+    if (parent[j] >= 0) ++child_start[parent[j] + 1];
+  for (int j = 0; j < n; ++j) child_start[j + 1] += child_start[j];
+  {
+    std::vector<int> next(child_start.begin(), child_start.end() - 1);
+    for (int j = 0; j < n; ++j)
+      if (parent[j] >= 0) children[next[parent[j]]++] = j;
   }
-  auto heavier = [&](int a, int b) {
-    return below[a] > below[b] || (below[a] == below[b] && a < b);
+  // Max-heap of the current subtrees by work (ties: lower index first, for a fixed order).
+  auto lighter = [&](int a, int b) {
+    return below[a] < below[b] || (below[a] == below[b] && a > b);
   };
-  // LPT assignment of the current tasks: the most loaded thread's work, and the owners.
-  auto assign = [&](const std::vector<int>& sorted, std::vector<int>* bin_of) {
-    std::vector<double> load(static_cast<std::size_t>(threads), 0.0);
-    for (const int t : sorted) {
-      const auto least = std::min_element(load.begin(), load.end()) - load.begin();
-      load[least] += below[t];
-      if (bin_of) (*bin_of)[t] = static_cast<int>(least);
-    }
-    return *std::max_element(load.begin(), load.end());
-  };
-  std::vector<int> best_tasks = tasks, best_top;
+  std::vector<int> heap;
+  double total = 0;
+  for (int j = 0; j < n; ++j)
+    if (parent[j] < 0) heap.push_back(j), total += below[j];
+  std::make_heap(heap.begin(), heap.end(), lighter);
   double top = 0, best_time = total;
+  long best_pops = 0;
   std::vector<int> popped;
-  // Bounded: past a quarter of the work in the top set no cut can beat 4/3 of the ideal, and
-  // meshes' trees reach their best cut well before that (camel: 7% on top, 1.8× estimated).
-  for (int step = 0; step < n && top < 0.25 * total; ++step) {
-    std::sort(tasks.begin(), tasks.end(), heavier);
-    const double time = top + assign(tasks, nullptr);
-    if (time < best_time) best_time = time, best_tasks = tasks, best_top = popped;
-    const int h = tasks.front();
-    tasks.erase(tasks.begin());
+  // Past a quarter of the work in the top set no cut can beat 4/3 of the ideal; meshes' trees
+  // reach their best well before (camel: 7% on top, 1.8× estimated on two threads).
+  while (!heap.empty() && top < 0.25 * total) {
+    const double rest = total - top;
+    const double time = top + std::max(below[heap.front()], rest / threads);
+    if (time < best_time) best_time = time, best_pops = static_cast<long>(popped.size());
+    std::pop_heap(heap.begin(), heap.end(), lighter);
+    const int h = heap.back();
+    heap.pop_back();
     top += own[h];
     popped.push_back(h);
-    tasks.insert(tasks.end(), children[h].begin(), children[h].end());
-    if (tasks.empty()) break;
+    for (int c = child_start[h]; c < child_start[h + 1]; ++c) {
+      heap.push_back(children[c]);
+      std::push_heap(heap.begin(), heap.end(), lighter);
+    }
   }
   // Not worth a thread's start below a 10% gain.
   if (best_time > 0.9 * total) return cut;
-  std::vector<int> bin(static_cast<std::size_t>(n), -1);
-  assign(best_tasks, &bin);
+  // The chosen cut again: its top set, its subtrees (heaviest first) dealt by LPT.
   std::vector<char> in_top(static_cast<std::size_t>(n), 0);
-  for (const int t : best_top) in_top[t] = 1;
-  // Top-down (parents after children in index order, so downwards is decreasing index).
+  for (long i = 0; i < best_pops; ++i) in_top[popped[static_cast<std::size_t>(i)]] = 1;
+  std::vector<int> tasks;
+  for (int j = 0; j < n; ++j)
+    if (!in_top[j] && (parent[j] < 0 || in_top[parent[j]])) tasks.push_back(j);
+  std::sort(tasks.begin(), tasks.end(), [&](int a, int b) { return lighter(b, a); });
+  std::vector<double> load(static_cast<std::size_t>(threads), 0.0);
+  std::vector<int> bin(static_cast<std::size_t>(n), -1);
+  for (const int t : tasks) {
+    const auto least = std::min_element(load.begin(), load.end()) - load.begin();
+    load[least] += below[t];
+    bin[t] = static_cast<int>(least);
+  }
+  // Top-down (a parent has a larger index than its children).
   for (int j = n - 1; j >= 0; --j) {
     if (in_top[j])
       cut.owner[j] = -1;
@@ -149,8 +160,8 @@ void SubtreeLdlt::analyze(const Eigen::SparseMatrix<double>& A, int threads) {
   }
   Lp_.assign(static_cast<std::size_t>(n) + 1, 0);
   for (int k = 0; k < n; ++k) Lp_[k + 1] = Lp_[k] + nz[k];
-  Li_.assign(static_cast<std::size_t>(Lp_[n]), 0);
-  Lx_.assign(Li_.size(), 0.0);
+  Li_.reset(new int[static_cast<std::size_t>(Lp_[n])]);
+  Lx_.reset(new double[static_cast<std::size_t>(Lp_[n])]);
   D_.assign(static_cast<std::size_t>(n), 0.0);
   filled_.assign(static_cast<std::size_t>(n), 0);
   Y_.assign(static_cast<std::size_t>(n), 0.0);
@@ -221,8 +232,8 @@ namespace {
 // L D Lᵀ x = b in place for the right-hand sides stored row by row (M of them side by side;
 // M fixed at compile time for the common case of x, y, z).
 template <int M>
-void solve_in_place(int n, long m_runtime, const std::vector<int>& Lp, const std::vector<int>& Li,
-                    const std::vector<double>& Lx, const std::vector<double>& D, double* X) {
+void solve_in_place(int n, long m_runtime, const std::vector<int>& Lp, const int* Li,
+                    const double* Lx, const std::vector<double>& D, double* X) {
   const long m = M > 0 ? M : m_runtime;
   for (int j = 0; j < n; ++j) {
     const double* xj = X + j * m;
@@ -252,9 +263,9 @@ Eigen::MatrixXd SubtreeLdlt::solve(const Eigen::MatrixXd& B) const {
   for (int k = 0; k < n; ++k)
     for (long c = 0; c < m; ++c) X[k * m + c] = B(iperm_[k], c);
   if (m == 3)
-    solve_in_place<3>(n, m, Lp_, Li_, Lx_, D_, X.data());
+    solve_in_place<3>(n, m, Lp_, Li_.get(), Lx_.get(), D_, X.data());
   else
-    solve_in_place<0>(n, m, Lp_, Li_, Lx_, D_, X.data());
+    solve_in_place<0>(n, m, Lp_, Li_.get(), Lx_.get(), D_, X.data());
   Eigen::MatrixXd out(n, m);
   for (int k = 0; k < n; ++k)
     for (long c = 0; c < m; ++c) out(iperm_[k], c) = X[k * m + c];

@@ -10,6 +10,7 @@
 // every solution, is bit for bit the same for any thread count. The order is AMD, as for
 // Eigen's SimplicialLDLT (whose numeric phase is the same algorithm on one thread).
 
+#include <memory>
 #include <vector>
 
 #include <Eigen/Core>
@@ -31,7 +32,7 @@ class SubtreeLdlt {
   /// Solves A X = B for the last factorization; B has one column per right-hand side.
   [[nodiscard]] Eigen::MatrixXd solve(const Eigen::MatrixXd& B) const;
 
-  [[nodiscard]] long factor_nonzeros() const { return static_cast<long>(Li_.size()); }
+  [[nodiscard]] long factor_nonzeros() const { return Lp_.empty() ? 0 : Lp_.back(); }
   /// Threads the numeric phase runs on (1 when the tree has no subtrees worth splitting).
   [[nodiscard]] int threads_used() const { return static_cast<int>(rows_.size()); }
 
@@ -48,8 +49,11 @@ class SubtreeLdlt {
   std::vector<double> Cx_;
   std::vector<int> parent_;  // elimination tree (-1 at a root)
   std::vector<int> Lp_;      // column starts of L (strictly lower part, unit diagonal)
-  std::vector<int> Li_;
-  std::vector<double> Lx_, D_;
+  // L's rows and values: written by the factorization before they are read, so left
+  // uninitialized (at 100k vertices zero-filling them took a third of the analysis).
+  std::unique_ptr<int[]> Li_;
+  std::unique_ptr<double[]> Lx_;
+  std::vector<double> D_;
   std::vector<int> filled_;  // per column of L, entries written so far
   std::vector<double> Y_;    // dense work vector (entries of a row's reach only)
   std::vector<int> flag_;
