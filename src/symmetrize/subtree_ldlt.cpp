@@ -2,15 +2,40 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
+#include <new>
 #include <numeric>
 #include <thread>
 
 #include <Eigen/OrderingMethods>
 
+#if defined(__linux__)
+#include <sys/mman.h>
+#endif
+
 #include "../detail/parallel.h"
 
 namespace skelsym::detail {
 namespace {
+
+// An uninitialized buffer of `bytes`, in transparent huge pages where the kernel offers them
+// on request (Linux with THP in "madvise" mode, Debian's default); elsewhere plain memory.
+void* large_buffer(std::size_t bytes) {
+  constexpr std::size_t huge = std::size_t{2} << 20;
+  bytes = std::max<std::size_t>(bytes, 1);
+  if (bytes < huge) {
+    void* p = std::malloc(bytes);
+    if (!p) throw std::bad_alloc();
+    return p;
+  }
+  const std::size_t rounded = (bytes + huge - 1) / huge * huge;
+  void* p = std::aligned_alloc(huge, rounded);
+  if (!p) throw std::bad_alloc();
+#ifdef MADV_HUGEPAGE
+  madvise(p, rounded, MADV_HUGEPAGE);  // advice only: ignored where unsupported
+#endif
+  return p;
+}
 
 // How the elimination tree is cut: subtrees handed to the threads (by LPT, heaviest first to
 // the least loaded) and the nodes above them, factored after the threads join. Starting from
@@ -160,8 +185,8 @@ void SubtreeLdlt::analyze(const Eigen::SparseMatrix<double>& A, int threads) {
   }
   Lp_.assign(static_cast<std::size_t>(n) + 1, 0);
   for (int k = 0; k < n; ++k) Lp_[k + 1] = Lp_[k] + nz[k];
-  Li_.reset(new int[static_cast<std::size_t>(Lp_[n])]);
-  Lx_.reset(new double[static_cast<std::size_t>(Lp_[n])]);
+  Li_.reset(static_cast<int*>(large_buffer(sizeof(int) * static_cast<std::size_t>(Lp_[n]))));
+  Lx_.reset(static_cast<double*>(large_buffer(sizeof(double) * static_cast<std::size_t>(Lp_[n]))));
   D_.assign(static_cast<std::size_t>(n), 0.0);
   filled_.assign(static_cast<std::size_t>(n), 0);
   Y_.assign(static_cast<std::size_t>(n), 0.0);
@@ -176,6 +201,8 @@ void SubtreeLdlt::analyze(const Eigen::SparseMatrix<double>& A, int threads) {
       rows_[static_cast<std::size_t>(cut.owner[k])].push_back(k);
   }
 }
+
+void SubtreeLdlt::FreeDeleter::operator()(void* p) const { std::free(p); }
 
 bool SubtreeLdlt::factor_rows(const std::vector<int>& rows, std::vector<int>& pattern) {
   // The reach of row k holds descendants of k only, and the rows written into their columns

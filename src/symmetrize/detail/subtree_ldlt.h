@@ -49,10 +49,14 @@ class SubtreeLdlt {
   std::vector<double> Cx_;
   std::vector<int> parent_;  // elimination tree (-1 at a root)
   std::vector<int> Lp_;      // column starts of L (strictly lower part, unit diagonal)
-  // L's rows and values: written by the factorization before they are read, so left
-  // uninitialized (at 100k vertices zero-filling them took a third of the analysis).
-  std::unique_ptr<int[]> Li_;
-  std::unique_ptr<double[]> Lx_;
+  // L's rows and values: written by the factorization before they are read, so not
+  // initialized; in huge pages where the system offers them (their first touch then costs a
+  // few page faults instead of one per 4 KiB: 34k at 100k vertices, 0.3 s on this VM).
+  struct FreeDeleter {
+    void operator()(void* p) const;
+  };
+  std::unique_ptr<int[], FreeDeleter> Li_;
+  std::unique_ptr<double[], FreeDeleter> Lx_;
   std::vector<double> D_;
   std::vector<int> filled_;  // per column of L, entries written so far
   std::vector<double> Y_;    // dense work vector (entries of a row's reach only)
