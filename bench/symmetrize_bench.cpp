@@ -108,12 +108,12 @@ int main(int argc, char** argv) {
     }
     return 0;
   }
-  std::printf("symmetrize on %u threads (the default: all hardware threads); the reference Cholesky and the "
+  std::printf("symmetrize on %u threads (the default: all hardware threads); the reference Cholesky (Eigen's SimplicialLDLT) and the "
               "\"1 thread\" columns on one\n\n",
               std::max(1u, std::thread::hardware_concurrency()));
   std::puts("| mesh | V | F | symmetrize (median) | of which: unused segments | correspondence | skinning | reflection "
             "| deformation | measures | Cholesky factor+solve of Δ | ratio | pairs | deformation solver | "
-            "symmetrize with SimplicialLDLT | symmetrize, 1 thread | ratio, 1 thread |");
+            "symmetrize, simplicial LDLᵀ forced | symmetrize, 1 thread | ratio, 1 thread |");
   std::puts("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
   for (const auto& [name, path] : cases) {
     SurfaceMesh mesh;
