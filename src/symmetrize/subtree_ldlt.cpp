@@ -3,9 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <limits>
 #include <new>
-#include <numeric>
-#include <thread>
+#include <string>
 
 #include <Eigen/OrderingMethods>
 
@@ -14,6 +14,7 @@
 #endif
 
 #include "../detail/parallel.h"
+#include "skelsym/core/exceptions.h"
 
 namespace skelsym::detail {
 namespace {
@@ -183,6 +184,13 @@ void SubtreeLdlt::analyze(const Eigen::SparseMatrix<double>& A, int threads) {
       }
     }
   }
+  // L's entries are indexed by int, like A's (Eigen's default storage index).
+  long long entries = 0;
+  for (int k = 0; k < n; ++k) entries += nz[k];
+  if (entries > std::numeric_limits<int>::max())
+    throw SolverError("laplacian_deform: the factor would have " + std::to_string(entries) +
+                      " entries, more than this solver indexes; build skelsym with CHOLMOD for "
+                      "meshes this large");
   Lp_.assign(static_cast<std::size_t>(n) + 1, 0);
   for (int k = 0; k < n; ++k) Lp_[k + 1] = Lp_[k] + nz[k];
   Li_.reset(static_cast<int*>(large_buffer(sizeof(int) * static_cast<std::size_t>(Lp_[n]))));

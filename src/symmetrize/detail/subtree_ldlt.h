@@ -23,6 +23,7 @@ class SubtreeLdlt {
   /// \brief Ordering and symbolic factorization of `A`'s pattern; `A` is symmetric with both
   /// triangles stored (compressed, column-major), its values unused. Splits the elimination
   /// tree for `threads` threads (resolve_threads: 0 = all hardware threads).
+  /// \throw SolverError when the factor would have more than 2^31 − 1 entries.
   void analyze(const Eigen::SparseMatrix<double>& A, int threads);
 
   /// Numeric factorization of `A` (the analyzed pattern, in the same storage order: only
