@@ -39,8 +39,10 @@ struct LaplacianOptions {
   /// Which factorization. Both give the same solution up to rounding (measured: 1e-11 of
   /// the model's size), so outputs can differ in the last bits between builds.
   LaplacianSolver solver = LaplacianSolver::Auto;
-  /// Auto's switch: measured on this machine, the supernodal factor is 1.3–1.8 times slower
-  /// at 10k–70k vertices and 1.4 / 5 times faster at 104k / 416k (docs/benchmarks.md).
+  /// Auto's switch: measured on this machine against Eigen's SimplicialLDLT, the supernodal
+  /// factor is 1.3–1.8 times slower at 10k–70k vertices and 1.4 / 5 times faster at 104k /
+  /// 416k; against the Simplicial LDLᵀ on two threads, the whole symmetrization at 104k is
+  /// still 1.1–1.2 times faster with it (docs/benchmarks.md).
   long supernodal_above_vertices = 80000;
   /// Threads of the Simplicial factorization (0 = all hardware threads); the result does not
   /// depend on it.
