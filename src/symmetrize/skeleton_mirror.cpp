@@ -101,6 +101,28 @@ double trimmed_mean(std::vector<double>& d) {
          static_cast<double>(std::max<long>(1, cut - d.begin()));
 }
 
+// Early exit of a trimmed_mean score of n values (each ≥ 0) while they come in. After the first
+// `seen` of them (in d), the cut − (n − seen) smallest so far, summed, are a lower bound of the
+// trimmed sum: at most n − seen of the kept values are still to come, each ≥ 0. True when that
+// bound, as a mean, exceeds `bound`, by a margin far above the sums' rounding; the score is
+// then sure to exceed it too. Checked at 1/2, 3/4, 7/8, … of the values (`next_check`, which
+// this advances), so the checks cost O(n log n) in all.
+bool trimmed_mean_exceeds(const std::vector<double>& d, std::size_t seen, std::size_t n,
+                          double bound, std::size_t& next_check, std::vector<double>& scratch) {
+  if (seen != next_check) return false;
+  next_check += (n - next_check + 1) / 2;
+  const auto cut = static_cast<std::size_t>(0.8 * static_cast<double>(n));
+  const std::size_t unseen = n - seen;
+  if (cut <= unseen) return false;
+  const std::size_t k = cut - unseen;
+  scratch.assign(d.begin(), d.begin() + static_cast<long>(seen));
+  std::nth_element(scratch.begin(), scratch.begin() + static_cast<long>(k - 1), scratch.end());
+  const double lower =
+      std::accumulate(scratch.begin(), scratch.begin() + static_cast<long>(k), 0.0) /
+      static_cast<double>(std::max<std::size_t>(1, cut));
+  return lower > bound * (1.0 + 1e-9);
+}
+
 // A centre vertex in a mirror-plane fit: its point on its bone, and the node there.
 struct PlaneMember {
   int v;
@@ -413,27 +435,34 @@ int SkeletonMirror::refine_chains(const MatX3d& V, const std::vector<int>& verte
       untwisted.push_back(L);
     }
     // How far side A's sampled vertices land from side B's surface (trimmed mean) once
-    // `adjust` has set each sample's image frame.
-    auto surface_fit = [&](auto&& adjust) {
+    // `adjust` has set each sample's image frame; +inf as soon as it is sure to exceed `bound`
+    // (the best so far: only a lower score changes a choice below, so the choices are the same).
+    std::vector<double> scratch;
+    auto surface_fit = [&](auto&& adjust, double bound) {
+      const std::size_t n = sample.size();
       std::vector<double> d;
-      d.reserve(sample.size());
-      for (std::size_t i = 0; i < sample.size(); ++i) {
+      d.reserve(n);
+      std::size_t next_check = n / 2;
+      for (std::size_t i = 0; i < n; ++i) {
         Local L = untwisted[i];
         adjust(L);
         const Vec3 image = image_of(L, V.row(sample[i]).transpose());
         d.push_back((V.row(tree.nearest(image)).transpose() - image).norm());
+        if (trimmed_mean_exceeds(d, i + 1, n, bound, next_check, scratch))
+          return std::numeric_limits<double>::infinity();
       }
       return trimmed_mean(d);
     };
+    constexpr double kNoBound = std::numeric_limits<double>::infinity();
     if (steps >= 2) {
-      auto twisted = [&](double angle) {
-        return surface_fit([&](Local& L) { apply_twist(L, true, angle); });
+      auto twisted = [&](double angle, double bound) {
+        return surface_fit([&](Local& L) { apply_twist(L, true, angle); }, bound);
       };
-      const double base = twisted(0.0);
+      const double base = twisted(0.0, kNoBound);
       double best = base, best_angle = 0.0;
       for (int k = 1; k < steps; ++k) {
         const double angle = 2.0 * kPi * k / steps;
-        const double c_k = twisted(angle);
+        const double c_k = twisted(angle, best);
         if (c_k < best) best = c_k, best_angle = angle;
       }
       twist_[ch] = best < (1.0 - min_gain) * base ? best_angle : 0.0;
@@ -443,17 +472,19 @@ int SkeletonMirror::refine_chains(const MatX3d& V, const std::vector<int>& verte
     // where the skeleton forks, which need not be where the limbs start (TOSCA victoria1's
     // legs fork off-centre: B's thigh mapped 5–7% of the leg farther out on A than the ground
     // truth). Only the image frame moves with the shift; the samples' own frames stay.
-    auto shifted = [&](double shift) {
-      return surface_fit([&](Local& L) {
-        set_image(L, shift);
-        apply_twist(L, true, twist_[ch]);
-      });
+    auto shifted = [&](double shift, double bound) {
+      return surface_fit(
+          [&](Local& L) {
+            set_image(L, shift);
+            apply_twist(L, true, twist_[ch]);
+          },
+          bound);
     };
-    double best_shift_cost = shifted(0.0), best_shift = 0.0;
+    double best_shift_cost = shifted(0.0, kNoBound), best_shift = 0.0;
     for (int k = -shift_steps; k <= shift_steps; ++k) {
       if (k == 0) continue;
       const double shift = max_shift * k / shift_steps;
-      const double c_k = shifted(shift);
+      const double c_k = shifted(shift, best_shift_cost);
       if (c_k < best_shift_cost) best_shift_cost = c_k, best_shift = shift;
     }
     shift_[ch] = best_shift;
@@ -744,31 +775,20 @@ int SkeletonMirror::refine_end_planes(const MatX3d& V, const std::vector<int>& v
     // How well a mirror fits the end: the trimmed mean squared distance from its vertices'
     // images to its own vertices. `image(i, x)` is the image of vertex ids[i].
     //
-    // With `bound`, the scoring stops (+inf) once the score is sure to exceed *bound: at a few
-    // points along the way, the best `cut` − (unscored count) distances so far, summed, are a
-    // lower bound of the trimmed sum (at most that many of the `cut` kept ones are still to
-    // come, each ≥ 0). The relative margin is far above the sums' rounding.
+    // With `bound`, the scoring stops (+inf) once the score is sure to exceed *bound
+    // (trimmed_mean_exceeds).
     auto fit = [&](const auto& image, const std::function<double()>* bound = nullptr) {
       const std::size_t n = scored.size();
-      const auto cut = static_cast<std::size_t>(0.8 * static_cast<double>(n));
-      std::vector<double> d2(n), seen;
+      std::vector<double> d2, seen;
+      d2.reserve(n);
       std::size_t next_check = n / 2;
       for (std::size_t q = 0; q < n; ++q) {
         const std::size_t i = scored[q];
         const Vec3 y = image(i, Vec3(V.row(ids[i]).transpose()));
-        d2[q] = (V.row(tree.nearest(y)).transpose() - y).squaredNorm();
-        if (bound && q + 1 == next_check) {
-          next_check += (n - next_check + 1) / 2;  // at 1/2, 3/4, 7/8, … of the vertices
-          const std::size_t unseen = n - (q + 1);
-          if (cut <= unseen) continue;
-          const std::size_t k = cut - unseen;
-          seen.assign(d2.begin(), d2.begin() + static_cast<long>(q + 1));
-          std::nth_element(seen.begin(), seen.begin() + static_cast<long>(k - 1), seen.end());
-          const double lower =
-              std::accumulate(seen.begin(), seen.begin() + static_cast<long>(k), 0.0) /
-              static_cast<double>(std::max<std::size_t>(1, cut));
-          if (lower > (*bound)() * (1.0 + 1e-9)) return std::numeric_limits<double>::infinity();
-        }
+        d2.push_back((V.row(tree.nearest(y)).transpose() - y).squaredNorm());
+        if (bound && q + 1 == next_check &&
+            trimmed_mean_exceeds(d2, q + 1, n, (*bound)(), next_check, seen))
+          return std::numeric_limits<double>::infinity();
       }
       return trimmed_mean(d2);
     };
