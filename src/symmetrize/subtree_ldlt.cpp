@@ -84,8 +84,9 @@ TreeCut cut_tree(const std::vector<int>& parent, const std::vector<int>& Lp, int
   double top = 0, best_time = total;
   long best_pops = 0;
   std::vector<int> popped;
-  // Past a quarter of the work in the top set no cut can beat 4/3 of the ideal; meshes' trees
-  // reach their best well before (camel: 7% on top, 1.8× estimated on two threads).
+  // Past a quarter of the work in the top set, any cut costs at least 0.625 of the total on two
+  // threads (the ideal: 0.5); meshes' trees reach their best well before (camel: 7% on top,
+  // 1.8× estimated on two threads).
   while (!heap.empty() && top < 0.25 * total) {
     const double rest = total - top;
     const double time = top + std::max(below[heap.front()], rest / threads);
