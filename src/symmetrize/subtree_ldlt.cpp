@@ -141,8 +141,8 @@ void SubtreeLdlt::analyze(const Eigen::SparseMatrix<double>& A, int threads) {
     Eigen::SparseMatrix<double> work = A;  // the ordering overwrites its input
     Eigen::internal::minimum_degree_ordering(work, P);
   }
-  // Eigen's convention (SimplicialLDLT factors P⁻¹ A P⁻ᵀ... with m_P = P.inverse()): the
-  // ordering's indices are the elimination order, entry k = the old index eliminated k-th.
+  // The ordering's indices list the elimination order: entry k is the old index eliminated
+  // k-th (SimplicialLDLT takes them as its inverse permutation).
   iperm_.assign(P.indices().data(), P.indices().data() + n);
   perm_.assign(static_cast<std::size_t>(n), 0);
   for (int k = 0; k < n; ++k) perm_[iperm_[k]] = k;
@@ -169,7 +169,6 @@ void SubtreeLdlt::analyze(const Eigen::SparseMatrix<double>& A, int threads) {
       Csrc_[next[b]++] = p;
     }
   }
-  Cx_.assign(Ci_.size(), 0.0);
 
   // Elimination tree and column counts (each row's reach, marked with the row).
   parent_.assign(static_cast<std::size_t>(n), -1);
@@ -213,7 +212,8 @@ void SubtreeLdlt::analyze(const Eigen::SparseMatrix<double>& A, int threads) {
 
 void SubtreeLdlt::FreeDeleter::operator()(void* p) const { std::free(p); }
 
-bool SubtreeLdlt::factor_rows(const std::vector<int>& rows, std::vector<int>& pattern) {
+bool SubtreeLdlt::factor_rows(const std::vector<int>& rows, const double* values,
+                              std::vector<int>& pattern) {
   // The reach of row k holds descendants of k only, and the rows written into their columns
   // so far too: two threads' subtrees share no entry of Y, flag, L or D.
   const int n = n_;
@@ -222,7 +222,7 @@ bool SubtreeLdlt::factor_rows(const std::vector<int>& rows, std::vector<int>& pa
     flag_[k] = k;
     for (int p = Cp_[k]; p < Cp_[k + 1]; ++p) {
       int i = Ci_[p];
-      Y_[i] += Cx_[p];
+      Y_[i] += values[Csrc_[p]];
       int len = 0;
       for (; flag_[i] != k; i = parent_[i]) pattern[len++] = i, flag_[i] = k;
       while (len > 0) pattern[--top] = pattern[--len];
@@ -249,7 +249,6 @@ bool SubtreeLdlt::factor_rows(const std::vector<int>& rows, std::vector<int>& pa
 
 bool SubtreeLdlt::factorize(const Eigen::SparseMatrix<double>& A) {
   const double* values = A.valuePtr();
-  for (std::size_t p = 0; p < Cx_.size(); ++p) Cx_[p] = values[Csrc_[p]];
   std::fill(filled_.begin(), filled_.end(), 0);
   std::fill(flag_.begin(), flag_.end(), -1);
   std::fill(Y_.begin(), Y_.end(), 0.0);
@@ -258,9 +257,9 @@ bool SubtreeLdlt::factorize(const Eigen::SparseMatrix<double>& A) {
                                          std::vector<int>(static_cast<std::size_t>(n_)));
   // One item per thread's rows; the exceptions are none (allocations happen above).
   parallel_for(rows_.size(), static_cast<int>(rows_.size()),
-               [&](std::size_t t) { ok[t] = factor_rows(rows_[t], patterns[t]) ? 1 : 0; });
+               [&](std::size_t t) { ok[t] = factor_rows(rows_[t], values, patterns[t]) ? 1 : 0; });
   if (std::find(ok.begin(), ok.end(), 0) != ok.end()) return false;
-  return factor_rows(top_rows_, patterns[0]);
+  return factor_rows(top_rows_, values, patterns[0]);
 }
 
 namespace {

@@ -38,16 +38,16 @@ class SubtreeLdlt {
   [[nodiscard]] int threads_used() const { return static_cast<int>(rows_.size()); }
 
  private:
-  // Rows [begin, end) of `order` (node ids, increasing), which one thread factors.
-  bool factor_rows(const std::vector<int>& rows, std::vector<int>& pattern);
+  // Factors `rows` (increasing) of L and D from A's values; `pattern` is the caller's
+  // n-sized work stack (one per thread). False at a vanished or non-finite pivot.
+  bool factor_rows(const std::vector<int>& rows, const double* values, std::vector<int>& pattern);
 
   int n_ = 0;
   std::vector<int> perm_;   // perm_[old] = new index
   std::vector<int> iperm_;  // iperm_[new] = old index
   // Upper triangle of the permuted matrix C = P A Pᵀ, by column (rows ≤ column), and for each
-  // entry the position of its value in A's value array.
+  // entry the position of its value in A's value array (read from there by each factorization).
   std::vector<int> Cp_, Ci_, Csrc_;
-  std::vector<double> Cx_;
   std::vector<int> parent_;  // elimination tree (-1 at a root)
   std::vector<int> Lp_;      // column starts of L (strictly lower part, unit diagonal)
   // L's rows and values: written by the factorization before they are read, so not
