@@ -51,6 +51,49 @@ class OneBlasThread {
 };
 #endif
 
+// ΔΔ of a symmetric, compressed Δ with sorted columns. Column j accumulates Δ_ik·Δ_kj over
+// the entries k of column j in ascending order, as Eigen's sparse product does, so that the
+// values are the same bits; it only skips that product's two transposed copies (camel: 4 ms
+// instead of 20).
+Eigen::SparseMatrix<double> symmetric_square(const Eigen::SparseMatrix<double>& D) {
+  const int n = static_cast<int>(D.cols());
+  const int* outer = D.outerIndexPtr();
+  const int* inner = D.innerIndexPtr();
+  const double* value = D.valuePtr();
+  std::vector<int> start(static_cast<std::size_t>(n) + 1, 0), rows;
+  std::vector<double> values;
+  rows.reserve(3 * static_cast<std::size_t>(D.nonZeros()));
+  values.reserve(rows.capacity());
+  std::vector<double> sum(static_cast<std::size_t>(n));
+  std::vector<int> seen_in(static_cast<std::size_t>(n), -1), pattern;
+  for (int j = 0; j < n; ++j) {
+    pattern.clear();
+    for (int p = outer[j]; p < outer[j + 1]; ++p) {
+      const int k = inner[p];
+      const double y = value[p];
+      for (int q = outer[k]; q < outer[k + 1]; ++q) {
+        const auto i = static_cast<std::size_t>(inner[q]);
+        if (seen_in[i] != j) {
+          seen_in[i] = j, sum[i] = value[q] * y;
+          pattern.push_back(inner[q]);
+        } else {
+          sum[i] += value[q] * y;
+        }
+      }
+    }
+    std::sort(pattern.begin(), pattern.end());
+    for (const int i : pattern)
+      rows.push_back(i), values.push_back(sum[static_cast<std::size_t>(i)]);
+    start[static_cast<std::size_t>(j) + 1] = static_cast<int>(rows.size());
+  }
+  Eigen::SparseMatrix<double> A(n, n);
+  A.resizeNonZeros(static_cast<Eigen::Index>(rows.size()));
+  std::copy(start.begin(), start.end(), A.outerIndexPtr());
+  std::copy(rows.begin(), rows.end(), A.innerIndexPtr());
+  std::copy(values.begin(), values.end(), A.valuePtr());
+  return A;
+}
+
 }  // namespace
 
 Eigen::SparseMatrix<double> cotangent_laplacian(const MatX3d& V, const MatX3i& F) {
@@ -106,7 +149,7 @@ LaplacianDeformer::LaplacianDeformer(const MatX3d& V, const MatX3i& F, const Lap
   // the column-major product skips the transposed copy Eigen makes for Δᵀ (measured 2-3x
   // faster, same values).
   m.DL = m.opt.w_L * (D * delta);
-  m.A = D * D;
+  m.A = symmetric_square(D);
   // Every diagonal entry exists before the pattern is analysed (a vertex without faces has
   // none in ΔΔ); deform() then writes ΔΔ_ii + (W_i + regularization) into them, the sum
   // laplacian_deform always formed.
