@@ -1,10 +1,14 @@
 #pragma once
-// A nanoflann k-d tree over the rows of a #P by 3 matrix (or a subset of them), for the
-// library's nearest-neighbour queries. Private: nanoflann stays out of the public headers.
+// A k-d tree over the rows of a #P by 3 matrix (or a subset of them), for the library's
+// nearest-neighbour queries: its own for the nearest point, nanoflann's for k nearest.
+// Private: nanoflann stays out of the public headers.
 
+#include <algorithm>
 #include <array>
 #include <cstddef>
+#include <limits>
 #include <memory>
+#include <mutex>
 #include <vector>
 
 #include <nanoflann.hpp>
@@ -24,46 +28,130 @@ class PointTree {
     cloud_.xyz.resize(3 * cloud_.ids.size());
     for (std::size_t i = 0; i < cloud_.ids.size(); ++i)
       for (int d = 0; d < 3; ++d) cloud_.xyz[3 * i + d] = P(cloud_.ids[i], d);
-    tree_ = std::make_unique<Tree>(3, cloud_, nanoflann::KDTreeSingleIndexAdaptorParams(10));
-    tree_->buildIndex();
+    build_nearest_tree();
   }
-  // The tree refers to cloud_: not movable.
+  // The trees refer to cloud_: not movable.
   PointTree(const PointTree&) = delete;
   PointTree& operator=(const PointTree&) = delete;
 
   [[nodiscard]] std::size_t size() const { return cloud_.ids.size(); }
 
-  /// Up to k nearest indexed rows of P to q, nearest first (row ids of P).
+  /// Up to k nearest indexed rows of P to q, nearest first (row ids of P). Thread-safe.
   void knn(const Vec3& q, std::size_t k, std::vector<int>& rows, std::vector<double>& sq_dist) const {
     k = std::min(k, size());
+    // nanoflann's tree, built on the first k-NN query: most trees only answer nearest().
+    std::call_once(knn_built_, [this] {
+      knn_tree_ =
+          std::make_unique<KnnTree>(3, cloud_, nanoflann::KDTreeSingleIndexAdaptorParams(10));
+      knn_tree_->buildIndex();
+    });
     // Small k (every caller so far) needs no heap buffer for the tree's indices.
     std::array<std::size_t, 32> small{};
     std::vector<std::size_t> large(k > small.size() ? k : 0);
     std::size_t* idx = k > small.size() ? large.data() : small.data();
     sq_dist.resize(k);
     const double p[3] = {q.x(), q.y(), q.z()};
-    k = tree_->knnSearch(p, k, idx, sq_dist.data());
+    k = knn_tree_->knnSearch(p, k, idx, sq_dist.data());
     rows.resize(k);
     sq_dist.resize(k);
     for (std::size_t i = 0; i < k; ++i) rows[i] = cloud_.ids[idx[i]];
   }
 
-  /// The nearest indexed row of P to q (-1 for an empty tree). The same search as knn(q, 1),
-  /// without its three allocations: the reflection stage asks this ~10^5 times per shape.
+  /// The nearest indexed row of P to q (-1 for an empty tree or a non-finite q). Among rows at
+  /// exactly the same distance, any one.
   [[nodiscard]] int nearest(const Vec3& q) const {
-    if (size() == 0) return -1;
-    std::size_t idx = 0;
-    double sq_dist = 0;
-    nanoflann::KNNResultSet<double, std::size_t> result(1);
-    result.init(&idx, &sq_dist);
+    if (nodes_.empty()) return -1;
     const double p[3] = {q.x(), q.y(), q.z()};
-    tree_->findNeighbors(result, p, nanoflann::SearchParams());
-    return result.size() == 0 ? -1 : cloud_.ids[idx];
+    double offset[3] = {0, 0, 0};
+    double best = std::numeric_limits<double>::infinity();
+    int at = -1;
+    search(0, p, offset, 0.0, best, at);
+    return at < 0 ? -1 : leaf_ids_[static_cast<std::size_t>(at)];
   }
 
  private:
-  // The indexed rows copied side by side (x, y, z of row ids[i] at 3i): the search reads them
-  // without going through ids and P (7% faster queries on camel; the same tree and answers).
+  // The reflection stage asks nearest() ~10^5 times per shape, a third of its time. Its own
+  // tree answers in 0.118 instead of 0.155 us (camel's vertices, queries 0.2% of the diagonal
+  // off; the same nearest points): the points are stored in leaf order, so a leaf is one
+  // contiguous block, and the search is written for one neighbour in 3D.
+  struct Node {
+    double split = 0;  // inner node: the splitting coordinate
+    int dim = -1;      // inner node: 0, 1 or 2; leaf: -1
+    int a = 0, b = 0;  // inner node: left and right child; leaf: its points [a, b)
+  };
+  static constexpr int kLeafSize = 12;  // 8: 0.131 us, 12 and 16: 0.118 us (as above)
+
+  void build_nearest_tree() {
+    const int n = static_cast<int>(cloud_.ids.size());
+    if (n == 0) return;
+    std::vector<int> order(static_cast<std::size_t>(n));
+    for (int i = 0; i < n; ++i) order[static_cast<std::size_t>(i)] = i;
+    nodes_.reserve(static_cast<std::size_t>(2 * (n / kLeafSize) + 2));
+    build(order, 0, n);
+    leaf_xyz_.resize(3 * static_cast<std::size_t>(n));
+    leaf_ids_.resize(static_cast<std::size_t>(n));
+    for (std::size_t i = 0; i < order.size(); ++i) {
+      const auto j = static_cast<std::size_t>(order[i]);
+      for (std::size_t d = 0; d < 3; ++d) leaf_xyz_[3 * i + d] = cloud_.xyz[3 * j + d];
+      leaf_ids_[i] = cloud_.ids[j];
+    }
+  }
+
+  // Splits the points order[lo, hi) at the median of their widest coordinate.
+  int build(std::vector<int>& order, int lo, int hi) {
+    const int id = static_cast<int>(nodes_.size());
+    nodes_.push_back({0.0, -1, lo, hi});
+    if (hi - lo <= kLeafSize) return id;
+    double low[3], high[3];
+    for (int d = 0; d < 3; ++d) low[d] = std::numeric_limits<double>::infinity(), high[d] = -low[d];
+    for (int i = lo; i < hi; ++i)
+      for (int d = 0; d < 3; ++d) {
+        const double x = coordinate(order[static_cast<std::size_t>(i)], d);
+        low[d] = std::min(low[d], x), high[d] = std::max(high[d], x);
+      }
+    int dim = 0;
+    for (int d = 1; d < 3; ++d)
+      if (high[d] - low[d] > high[dim] - low[dim]) dim = d;
+    const int mid = lo + (hi - lo) / 2;
+    std::nth_element(order.begin() + lo, order.begin() + mid, order.begin() + hi,
+                     [&](int u, int v) { return coordinate(u, dim) < coordinate(v, dim); });
+    const double split = coordinate(order[static_cast<std::size_t>(mid)], dim);
+    const int left = build(order, lo, mid);
+    const int right = build(order, mid, hi);
+    nodes_[static_cast<std::size_t>(id)] = {split, dim, left, right};
+    return id;
+  }
+  [[nodiscard]] double coordinate(int i, int d) const {
+    return cloud_.xyz[3 * static_cast<std::size_t>(i) + static_cast<std::size_t>(d)];
+  }
+
+  // Depth first, the query's side first. `offset` holds, per coordinate, the query's distance
+  // to the region of `node` (0 where inside), and `reach` their squared sum: a region no
+  // nearer than the best point so far is skipped (the incremental bound of Arya and Mount).
+  void search(int node, const double* q, double* offset, double reach, double& best,
+              int& at) const {
+    const Node& nd = nodes_[static_cast<std::size_t>(node)];
+    if (nd.dim < 0) {
+      for (int i = nd.a; i < nd.b; ++i) {
+        const double* x = &leaf_xyz_[3 * static_cast<std::size_t>(i)];
+        const double dx = x[0] - q[0], dy = x[1] - q[1], dz = x[2] - q[2];
+        const double d = dx * dx + dy * dy + dz * dz;
+        if (d < best) best = d, at = i;
+      }
+      return;
+    }
+    const double diff = q[nd.dim] - nd.split;
+    search(diff < 0 ? nd.a : nd.b, q, offset, reach, best, at);
+    const double before = offset[nd.dim];
+    const double far_reach = reach - before * before + diff * diff;
+    if (far_reach < best) {
+      offset[nd.dim] = diff;
+      search(diff < 0 ? nd.b : nd.a, q, offset, far_reach, best, at);
+      offset[nd.dim] = before;
+    }
+  }
+
+  // The indexed rows copied side by side (x, y, z of row ids[i] at 3i), for nanoflann.
   struct Cloud {
     std::vector<double> xyz;
     std::vector<int> ids;
@@ -74,9 +162,14 @@ class PointTree {
     template <class B>
     bool kdtree_get_bbox(B&) const { return false; }
   };
-  using Tree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, Cloud>, Cloud, 3, std::size_t>;
+  using KnnTree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, Cloud>,
+                                                      Cloud, 3, std::size_t>;
   Cloud cloud_;
-  std::unique_ptr<Tree> tree_;
+  std::vector<Node> nodes_;
+  std::vector<double> leaf_xyz_;  // the points in leaf order
+  std::vector<int> leaf_ids_;     // their rows of P
+  mutable std::once_flag knn_built_;
+  mutable std::unique_ptr<KnnTree> knn_tree_;
 };
 
 }  // namespace skelsym::detail

@@ -5,6 +5,7 @@
 
 #include <Eigen/Geometry>
 
+#include "detail/sparse_square.h"
 #include "detail/subtree_ldlt.h"
 #include "skelsym/core/exceptions.h"
 #include "skelsym/core/stopwatch.h"
@@ -51,10 +52,36 @@ class OneBlasThread {
 };
 #endif
 
-// ΔΔ of a symmetric, compressed Δ with sorted columns. Column j accumulates Δ_ik·Δ_kj over
-// the entries k of column j in ascending order, as Eigen's sparse product does, so that the
-// values are the same bits; it only skips that product's two transposed copies (camel: 4 ms
-// instead of 20).
+}  // namespace
+
+Eigen::SparseMatrix<double> cotangent_laplacian(const MatX3d& V, const MatX3i& F) {
+  const int n = static_cast<int>(V.rows());
+  std::vector<Eigen::Triplet<double>> t;
+  t.reserve(static_cast<std::size_t>(F.rows()) * 12);
+  for (int f = 0; f < F.rows(); ++f) {
+    for (int k = 0; k < 3; ++k)
+      if (F(f, k) < 0 || F(f, k) >= n)
+        throw InvalidInput("cotangent_laplacian: face index out of range");
+    for (int k = 0; k < 3; ++k) {
+      // The angle at corner k is opposite edge (i, j).
+      const int o = F(f, k), i = F(f, (k + 1) % 3), j = F(f, (k + 2) % 3);
+      const Vec3 a = (V.row(i) - V.row(o)).transpose(), b = (V.row(j) - V.row(o)).transpose();
+      const double cross = a.cross(b).norm();
+      const double cot = std::clamp(cross > 0 ? a.dot(b) / cross : 1e3, -1e3, 1e3);
+      const double w = 0.5 * cot;
+      t.emplace_back(i, j, w);
+      t.emplace_back(j, i, w);
+      t.emplace_back(i, i, -w);
+      t.emplace_back(j, j, -w);
+    }
+  }
+  Eigen::SparseMatrix<double> L(n, n);
+  L.setFromTriplets(t.begin(), t.end());
+  return L;
+}
+
+namespace detail {
+
 Eigen::SparseMatrix<double> symmetric_square(const Eigen::SparseMatrix<double>& D) {
   const int n = static_cast<int>(D.cols());
   const int* outer = D.outerIndexPtr();
@@ -94,32 +121,7 @@ Eigen::SparseMatrix<double> symmetric_square(const Eigen::SparseMatrix<double>& 
   return A;
 }
 
-}  // namespace
-
-Eigen::SparseMatrix<double> cotangent_laplacian(const MatX3d& V, const MatX3i& F) {
-  const int n = static_cast<int>(V.rows());
-  std::vector<Eigen::Triplet<double>> t;
-  t.reserve(static_cast<std::size_t>(F.rows()) * 12);
-  for (int f = 0; f < F.rows(); ++f) {
-    for (int k = 0; k < 3; ++k)
-      if (F(f, k) < 0 || F(f, k) >= n) throw InvalidInput("cotangent_laplacian: face index out of range");
-    for (int k = 0; k < 3; ++k) {
-      // The angle at corner k is opposite edge (i, j).
-      const int o = F(f, k), i = F(f, (k + 1) % 3), j = F(f, (k + 2) % 3);
-      const Vec3 a = (V.row(i) - V.row(o)).transpose(), b = (V.row(j) - V.row(o)).transpose();
-      const double cross = a.cross(b).norm();
-      const double cot = std::clamp(cross > 0 ? a.dot(b) / cross : 1e3, -1e3, 1e3);
-      const double w = 0.5 * cot;
-      t.emplace_back(i, j, w);
-      t.emplace_back(j, i, w);
-      t.emplace_back(i, i, -w);
-      t.emplace_back(j, j, -w);
-    }
-  }
-  Eigen::SparseMatrix<double> L(n, n);
-  L.setFromTriplets(t.begin(), t.end());
-  return L;
-}
+}  // namespace detail
 
 struct LaplacianDeformer::Impl {
   LaplacianOptions opt;
@@ -149,7 +151,7 @@ LaplacianDeformer::LaplacianDeformer(const MatX3d& V, const MatX3i& F, const Lap
   // the column-major product skips the transposed copy Eigen makes for Δᵀ (measured 2-3x
   // faster, same values).
   m.DL = m.opt.w_L * (D * delta);
-  m.A = symmetric_square(D);
+  m.A = detail::symmetric_square(D);
   // Every diagonal entry exists before the pattern is analysed (a vertex without faces has
   // none in ΔΔ); deform() then writes ΔΔ_ii + (W_i + regularization) into them, the sum
   // laplacian_deform always formed.

@@ -1,0 +1,97 @@
+// The nearest-neighbour tree of the reflection stage (private: src/detail/point_tree.h), and
+// the deformation's ΔΔ (src/symmetrize/detail/sparse_square.h), against brute force and
+// Eigen on real meshes.
+#include <catch2/catch.hpp>
+
+#include <cstring>
+#include <random>
+
+#include "../../src/detail/point_tree.h"
+#include "../../src/symmetrize/detail/sparse_square.h"
+#include "skelsym/io/mesh_io.h"
+#include "skelsym/symmetrize/laplacian.h"
+#include "support/data_paths.h"
+
+using namespace skelsym;
+
+namespace {
+
+double brute_nearest(const MatX3d& P, const std::vector<int>& ids, const Vec3& q) {
+  double best = std::numeric_limits<double>::infinity();
+  for (const int i : ids) best = std::min(best, (P.row(i).transpose() - q).squaredNorm());
+  return best;
+}
+
+}  // namespace
+
+TEST_CASE("the point tree finds the nearest indexed vertex, as brute force does",
+          "[symmetrize][point_tree]") {
+  const SurfaceMesh mesh = read_mesh(skelsym::test::shared_data("meshes/cgal/camel.off"));
+  const MatX3d& V = mesh.V;
+  const double diagonal = (V.colwise().maxCoeff() - V.colwise().minCoeff()).norm();
+  std::vector<int> all(static_cast<std::size_t>(V.rows())), subset;
+  for (int i = 0; i < V.rows(); ++i) all[static_cast<std::size_t>(i)] = i;
+  for (int i = 0; i < V.rows(); i += 3) subset.push_back(i);
+  std::mt19937 rng(7);
+  // Queries on the surface, near it (as mirror images land) and far from it.
+  for (const double spread : {0.0, 0.002, 0.02, 0.5}) {
+    std::normal_distribution<double> noise(0.0, spread * diagonal);
+    for (const bool whole : {true, false}) {
+      const std::vector<int>& ids = whole ? all : subset;
+      const detail::PointTree tree(V, whole ? std::vector<int>{} : subset);
+      REQUIRE(tree.size() == ids.size());
+      int wrong = 0, wrong_knn = 0;
+      for (int k = 0; k < 400; ++k) {
+        const int v = static_cast<int>(rng() % static_cast<unsigned>(V.rows()));
+        const Vec3 q = V.row(v).transpose() + Vec3(noise(rng), noise(rng), noise(rng));
+        const int found = tree.nearest(q);
+        REQUIRE(found >= 0);
+        REQUIRE(std::find(ids.begin(), ids.end(), found) != ids.end());
+        if ((V.row(found).transpose() - q).squaredNorm() != brute_nearest(V, ids, q)) ++wrong;
+        std::vector<int> rows;
+        std::vector<double> d2;
+        tree.knn(q, 5, rows, d2);
+        REQUIRE(rows.size() == 5);
+        if (d2.front() != brute_nearest(V, ids, q) || !std::is_sorted(d2.begin(), d2.end()))
+          ++wrong_knn;
+      }
+      CHECK(wrong == 0);
+      CHECK(wrong_knn == 0);
+    }
+  }
+}
+
+TEST_CASE("the point tree's edge cases: empty, one point, duplicates, a non-finite query",
+          "[symmetrize][point_tree]") {
+  MatX3d P(4, 3);
+  P << 0, 0, 0, 1, 0, 0, 1, 0, 0, 0, 2, 0;
+  const detail::PointTree none(P, std::vector<int>{});  // empty ids index every row
+  CHECK(none.size() == 4);
+  const MatX3d empty(0, 3);
+  const detail::PointTree nothing(empty);
+  CHECK(nothing.nearest(Vec3(0, 0, 0)) == -1);
+  const detail::PointTree one(P, {3});
+  CHECK(one.nearest(Vec3(5, 5, 5)) == 3);
+  const detail::PointTree all(P);
+  const int twin = all.nearest(Vec3(0.9, 0, 0));
+  CHECK((twin == 1 || twin == 2));
+  CHECK(all.nearest(Vec3(std::nan(""), 0, 0)) == -1);
+}
+
+TEST_CASE("the deformation's DD is Eigen's sparse product, bit for bit",
+          "[symmetrize][laplacian]") {
+  for (const char* file : {"meshes/cgal/camel.off", "meshes/cgal/homer.off"}) {
+    const SurfaceMesh mesh = read_mesh(skelsym::test::shared_data(file));
+    const Eigen::SparseMatrix<double> D = cotangent_laplacian(mesh.V, mesh.F);
+    const Eigen::SparseMatrix<double> eigen = D * D;
+    const Eigen::SparseMatrix<double> ours = detail::symmetric_square(D);
+    REQUIRE(ours.nonZeros() == eigen.nonZeros());
+    REQUIRE(ours.isCompressed());
+    CHECK(std::memcmp(ours.outerIndexPtr(), eigen.outerIndexPtr(),
+                      sizeof(int) * static_cast<std::size_t>(D.cols() + 1)) == 0);
+    CHECK(std::memcmp(ours.innerIndexPtr(), eigen.innerIndexPtr(),
+                      sizeof(int) * static_cast<std::size_t>(eigen.nonZeros())) == 0);
+    CHECK(std::memcmp(ours.valuePtr(), eigen.valuePtr(),
+                      sizeof(double) * static_cast<std::size_t>(eigen.nonZeros())) == 0);
+  }
+}
