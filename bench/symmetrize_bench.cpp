@@ -139,11 +139,13 @@ int main(int argc, char** argv) {
       simplicial.push_back(symmetrize(mesh, b.skeleton, b.path, b.pairs, with_simplicial).seconds.total);
       single.push_back(symmetrize(mesh, b.skeleton, b.path, b.pairs, one_thread).seconds.total);
     }
-    std::printf("| %s | %d | %d | **%.2f** | %.3f | %.3f | %.2f | %.2f | %.2f | %.2f | %.2f | %.1f× | %zu | %s | %.2f | %.2f | %.1f× |\n",
-                name.c_str(), mesh.num_vertices(), mesh.num_faces(), median(total), median(unused), median(corr),
-                median(skin), median(refl),
-                median(deform), median(meas), median(chol), median(total) / median(chol), pairs, solver.c_str(),
-                median(simplicial), median(single), median(single) / median(chol));
+    std::printf(
+        "| %s | %d | %d | **%.3f** | %.3f | %.3f | %.3f | %.3f | %.3f | %.3f | %.4f | %.1f× | %zu "
+        "| %s | %.2f | %.2f | %.1f× |\n",
+        name.c_str(), mesh.num_vertices(), mesh.num_faces(), median(total), median(unused),
+        median(corr), median(skin), median(refl), median(deform), median(meas), median(chol),
+        median(total) / median(chol), pairs, solver.c_str(), median(simplicial), median(single),
+        median(single) / median(chol));
     std::fflush(stdout);
   }
   return 0;

@@ -22,6 +22,16 @@ double brute_nearest(const MatX3d& P, const std::vector<int>& ids, const Vec3& q
   return best;
 }
 
+// The k smallest squared distances from q to the rows ids of P, ascending.
+std::vector<double> brute_knn(const MatX3d& P, const std::vector<int>& ids, const Vec3& q,
+                              std::size_t k) {
+  std::vector<double> d;
+  for (const int i : ids) d.push_back((P.row(i).transpose() - q).squaredNorm());
+  std::sort(d.begin(), d.end());
+  d.resize(std::min(k, d.size()));
+  return d;
+}
+
 }  // namespace
 
 TEST_CASE("the point tree finds the nearest indexed vertex, as brute force does",
@@ -50,10 +60,13 @@ TEST_CASE("the point tree finds the nearest indexed vertex, as brute force does"
         if ((V.row(found).transpose() - q).squaredNorm() != brute_nearest(V, ids, q)) ++wrong;
         std::vector<int> rows;
         std::vector<double> d2;
-        tree.knn(q, 5, rows, d2);
-        REQUIRE(rows.size() == 5);
-        if (d2.front() != brute_nearest(V, ids, q) || !std::is_sorted(d2.begin(), d2.end()))
-          ++wrong_knn;
+        const std::size_t want = 1 + static_cast<std::size_t>(rng() % 24);
+        tree.knn(q, want, rows, d2);
+        REQUIRE(rows.size() == want);
+        bool same = d2 == brute_knn(V, ids, q, want);
+        for (std::size_t j = 0; j < want; ++j)
+          same = same && (V.row(rows[j]).transpose() - q).squaredNorm() == d2[j];
+        if (!same) ++wrong_knn;
       }
       CHECK(wrong == 0);
       CHECK(wrong_knn == 0);
@@ -72,6 +85,12 @@ TEST_CASE("the point tree's edge cases: empty, one point, duplicates, a non-fini
   CHECK(nothing.nearest(Vec3(0, 0, 0)) == -1);
   const detail::PointTree one(P, {3});
   CHECK(one.nearest(Vec3(5, 5, 5)) == 3);
+  std::vector<int> rows;
+  std::vector<double> d2;
+  one.knn(Vec3(5, 5, 5), 4, rows, d2);  // more asked for than there are
+  CHECK(rows == std::vector<int>{3});
+  nothing.knn(Vec3(0, 0, 0), 2, rows, d2);
+  CHECK(rows.empty());
   const detail::PointTree all(P);
   const int twin = all.nearest(Vec3(0.9, 0, 0));
   CHECK((twin == 1 || twin == 2));
