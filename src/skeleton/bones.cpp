@@ -1,6 +1,7 @@
 #include "skelsym/skeleton/bones.h"
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 #include <utility>
 
@@ -58,14 +59,19 @@ BonePoint closest_on_bone(const SkeletonGraph& g, const Bone& bone, const Vec3& 
     best.distance = (x - best.point).norm();
     return best;
   }
+  // Compared squared (one square root per call, not per edge: the skinning and the reflection
+  // ask this ~10^5 times per shape).
+  double best_d2 = std::numeric_limits<double>::infinity();
   for (std::size_t i = 0; i + 1 < bone.nodes.size(); ++i) {
     const Vec3 p = g.positions.row(bone.nodes[i]).transpose(), q = g.positions.row(bone.nodes[i + 1]).transpose();
     const double l2 = (q - p).squaredNorm();
     const double f = l2 > 0 ? std::clamp((x - p).dot(q - p) / l2, 0.0, 1.0) : 0.0;
     const Vec3 c = p + f * (q - p);
-    const double d = (x - c).norm();
-    if (d < best.distance) best = {static_cast<int>(i), f, d, c};
+    const double d2 = (x - c).squaredNorm();
+    if (d2 < best_d2)
+      best_d2 = d2, best.segment = static_cast<int>(i), best.fraction = f, best.point = c;
   }
+  best.distance = std::sqrt(best_d2);
   return best;
 }
 
