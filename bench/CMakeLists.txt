@@ -17,3 +17,8 @@ add_executable(skelsym-bench-sdf sdf_bench.cpp)
 target_link_libraries(skelsym-bench-sdf PRIVATE skelsym skelsym_warnings)
 target_compile_definitions(skelsym-bench-sdf PRIVATE SKELSYM_SHARED_DATA_DIR="${SKELSYM_SHARED_DATA_DIR}")
 set_target_properties(skelsym-bench-sdf PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+
+add_executable(skelsym-bench-point-tree point_tree_bench.cpp)
+target_link_libraries(skelsym-bench-point-tree PRIVATE skelsym nanoflann::nanoflann skelsym_warnings)
+target_compile_definitions(skelsym-bench-point-tree PRIVATE SKELSYM_SHARED_DATA_DIR="${SKELSYM_SHARED_DATA_DIR}")
+set_target_properties(skelsym-bench-point-tree PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)

@@ -70,16 +70,18 @@ class PointTree {
   }
 
  private:
-  // The reflection stage asks nearest() ~10^5 times per shape, a third of its time. Its own
-  // tree answers in 0.118 instead of 0.155 us (camel's vertices, queries 0.2% of the diagonal
-  // off; the same nearest points): the points are stored in leaf order, so a leaf is one
-  // contiguous block, and the search is written for one neighbour in 3D.
+  // The reflection stage asks nearest() ~10^5 times per shape, a third of its time. This tree
+  // answers in 0.112 us where nanoflann's took 0.127 (camel; man 0.141 / 0.169, 104k vertices
+  // 0.176 / 0.223; skelsym-bench-point-tree, the same nearest distances) and builds in 1.2
+  // instead of 1.5 ms: the points are stored in leaf order, so that a leaf is one contiguous
+  // block, and the search is written for 3D.
   struct Node {
     double split = 0;  // inner node: the splitting coordinate
     int dim = -1;      // inner node: 0, 1 or 2; leaf: -1
     int a = 0, b = 0;  // inner node: left and right child; leaf: its points [a, b)
   };
-  static constexpr int kLeafSize = 12;  // 8: 0.131 us, 12 and 16: 0.118 us (as above)
+  static constexpr int kLeafSize =
+      12;  // on camel (explore program): 8 leaves 11% slower, 16 the same
 
   void build_nearest_tree() {
     const int n = static_cast<int>(cloud_.ids.size());
