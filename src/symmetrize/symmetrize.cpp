@@ -336,29 +336,30 @@ void greedy_matching(const std::vector<PairCandidate>& cand, std::vector<char>& 
     if (c.k != c.i) ++start[ix(c.k) + 1];
   }
   for (std::size_t v = 0; v < nv; ++v) start[v + 1] += start[v];
-  std::vector<int> list(ix(start[nv]));
+  // Copies of the candidates, not their indices: each vertex's few are sorted and scanned in
+  // place, without a lookup per comparison (camel's first round: 4.7 -> 2.9 ms).
+  std::vector<PairCandidate> list(ix(start[nv]));
   {
     std::vector<int> fill(start.begin(), start.end() - 1);
-    for (std::size_t e = 0; e < cand.size(); ++e) {
-      list[ix(fill[ix(cand[e].i)]++)] = static_cast<int>(e);
-      if (cand[e].k != cand[e].i) list[ix(fill[ix(cand[e].k)]++)] = static_cast<int>(e);
+    for (const PairCandidate& c : cand) {
+      list[ix(fill[ix(c.i)]++)] = c;
+      if (c.k != c.i) list[ix(fill[ix(c.k)]++)] = c;
     }
   }
-  detail::parallel_chunks(nv, 4096, threads, [&](std::size_t begin, std::size_t end) {
+  detail::parallel_chunks(nv, 1024, threads, [&](std::size_t begin, std::size_t end) {
     for (std::size_t v = begin; v < end; ++v)
-      std::sort(list.begin() + start[v], list.begin() + start[v + 1],
-                [&](int a, int b) { return key_less(cand[ix(a)], cand[ix(b)]); });
+      std::sort(list.begin() + start[v], list.begin() + start[v + 1], key_less);
   });
   auto other = [](const PairCandidate& c, int v) { return c.i == v ? c.k : c.i; };
-  // v's best candidate whose other vertex is free (-1: none). `at` only moves forward: a
+  // v's best candidate whose other vertex is free (null: none). `at` only moves forward: a
   // matched vertex stays matched.
   std::vector<int> at(start.begin(), start.end() - 1);
-  auto best = [&](int v) {
+  auto best = [&](int v) -> const PairCandidate* {
     for (int& a = at[ix(v)]; a < start[ix(v) + 1]; ++a) {
-      const int e = list[ix(a)];
-      if (!done[ix(other(cand[ix(e)], v))]) return e;
+      const PairCandidate& c = list[ix(a)];
+      if (!done[ix(other(c, v))]) return &c;
     }
-    return -1;
+    return nullptr;
   };
   std::vector<int> pending;
   for (std::size_t v = nv; v-- > 0;)
@@ -367,21 +368,20 @@ void greedy_matching(const std::vector<PairCandidate>& cand, std::vector<char>& 
     const int v = pending.back();
     pending.pop_back();
     if (done[ix(v)]) continue;
-    const int e = best(v);
-    if (e < 0) continue;
-    const PairCandidate& c = cand[ix(e)];
+    const PairCandidate* e = best(v);
+    if (!e) continue;
+    const PairCandidate c = *e;
     const int u = other(c, v);
     if (u != v) {
-      const int f = best(u);
-      if (f < 0 || !same_key(cand[ix(f)], c))
-        continue;  // u has a better one: looked at again when it goes
+      const PairCandidate* f = best(u);
+      if (!f || !same_key(*f, c)) continue;  // u has a better one: looked at again when it goes
     }
     sym[ix(c.i)] = c.k, sym[ix(c.k)] = c.i;
     done[ix(c.i)] = done[ix(c.k)] = 1;
     // The neighbours' best candidates may have gone with these two: look at them again.
     for (const int x : {c.i, c.k})
       for (int a = start[ix(x)]; a < start[ix(x) + 1]; ++a) {
-        const int y = other(cand[ix(list[ix(a)])], x);
+        const int y = other(list[ix(a)], x);
         if (!done[ix(y)]) pending.push_back(y);
       }
   }
