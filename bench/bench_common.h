@@ -3,11 +3,15 @@
 
 #include <algorithm>
 #include <array>
+#include <cstdio>
+#include <exception>
 #include <map>
+#include <string>
 #include <utility>
 #include <vector>
 
 #include "skelsym/core/surface_mesh.h"
+#include "skelsym/io/mesh_io.h"
 
 namespace skelsym::bench {
 
@@ -95,6 +99,18 @@ inline SurfaceMesh refine_to(const SurfaceMesh& m, int target_vertices) {
     if (split == 0) break;
   }
   return mesh_from(V, F);
+}
+
+// A benchmark case's mesh: the file at `path`, or with an "x4:" prefix that file subdivided
+// once 1-to-4. False, with `name` and the reason on stderr, if it cannot be read.
+inline bool load_case(const std::string& name, const std::string& path, SurfaceMesh& mesh) {
+  try {
+    mesh = path.rfind("x4:", 0) == 0 ? subdivide(read_mesh(path.substr(3))) : read_mesh(path);
+    return true;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "%s: %s\n", name.c_str(), e.what());
+    return false;
+  }
 }
 
 }  // namespace skelsym::bench

@@ -59,13 +59,7 @@ int main(int argc, char** argv) {
   std::printf("|---|---|---|---|---|---|---|---|\n");
   for (const std::string& path : paths) {
     SurfaceMesh mesh;
-    try {
-      mesh =
-          path.rfind("x4:", 0) == 0 ? bench::subdivide(read_mesh(path.substr(3))) : read_mesh(path);
-    } catch (const std::exception& e) {
-      std::fprintf(stderr, "%s: %s\n", path.c_str(), e.what());
-      continue;
-    }
+    if (!bench::load_case(path, path, mesh)) continue;
     const MatX3d& V = mesh.V;
     const double diagonal = (V.colwise().maxCoeff() - V.colwise().minCoeff()).norm();
     std::mt19937 rng(1);

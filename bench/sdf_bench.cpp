@@ -47,13 +47,7 @@ int main(int argc, char** argv) {
   std::puts("|---|---|---|---|---|---|---|---|---|");
   for (const std::string& path : paths) {
     SurfaceMesh mesh;
-    try {
-      mesh =
-          path.rfind("x4:", 0) == 0 ? bench::subdivide(read_mesh(path.substr(3))) : read_mesh(path);
-    } catch (const std::exception& e) {
-      std::fprintf(stderr, "%s: %s\n", path.c_str(), e.what());
-      continue;
-    }
+    if (!bench::load_case(path, path, mesh)) continue;
     std::vector<int> faces;
     const int step = std::max(1, mesh.num_faces() / sample);
     for (int f = 0; f < mesh.num_faces(); f += step) faces.push_back(f);

@@ -35,19 +35,6 @@ double cholesky_seconds(const SurfaceMesh& m) {
   return clock.seconds();
 }
 
-// A case's mesh ("x4:" prefix = subdivided twice); false, with the reason on stderr, if it
-// cannot be read.
-bool load_case(const std::string& name, const std::string& path, SurfaceMesh& mesh) {
-  try {
-    mesh =
-        path.rfind("x4:", 0) == 0 ? bench::subdivide(read_mesh(path.substr(3))) : read_mesh(path);
-    return true;
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "%s: %s\n", name.c_str(), e.what());
-    return false;
-  }
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -86,7 +73,7 @@ int main(int argc, char** argv) {
     std::puts("|---|---|---|---|---|---|---|");
     for (const auto& [name, path] : cases) {
       SurfaceMesh mesh;
-      if (!load_case(name, path, mesh)) continue;
+      if (!bench::load_case(name, path, mesh)) continue;
       const BackboneResult b =
           detect_backbone(extract_skeleton(mesh).skeleton, BackboneOptions::recommended());
       SymmetrizeOptions refined;
@@ -117,7 +104,7 @@ int main(int argc, char** argv) {
   std::puts("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
   for (const auto& [name, path] : cases) {
     SurfaceMesh mesh;
-    if (!load_case(name, path, mesh)) continue;
+    if (!bench::load_case(name, path, mesh)) continue;
     const SkeletonExtractionResult sk = extract_skeleton(mesh);
     const BackboneResult b = detect_backbone(sk.skeleton, BackboneOptions::recommended());
     std::vector<double> total, unused, corr, skin, refl, deform, meas, chol, simplicial, single;
