@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <array>
 #include <cstdio>
+#include <cstdlib>
 #include <exception>
 #include <map>
 #include <string>
@@ -111,6 +112,26 @@ inline bool load_case(const std::string& name, const std::string& path, SurfaceM
     std::fprintf(stderr, "%s: %s\n", name.c_str(), e.what());
     return false;
   }
+}
+
+// If argv[i] is `flag` and a number follows, reads it (at least 1) into `value`, moves i past
+// it and returns true.
+inline bool count_option(const char* flag, int argc, char** argv, int& i, int& value) {
+  if (std::string(argv[i]) != flag || i + 1 >= argc) return false;
+  value = std::max(1, std::atoi(argv[++i]));
+  return true;
+}
+
+// The meshes a bench was given, or else `defaults`: names under `shared`/meshes/cgal, an
+// "x4:" in front kept (subdivided once, load_case).
+inline std::vector<std::string> meshes_or(std::vector<std::string> given, const std::string& shared,
+                                          const std::vector<std::string>& defaults) {
+  if (!given.empty()) return given;
+  for (const std::string& d : defaults) {
+    const bool x4 = d.rfind("x4:", 0) == 0;
+    given.push_back((x4 ? "x4:" : "") + shared + "/meshes/cgal/" + d.substr(x4 ? 3 : 0));
+  }
+  return given;
 }
 
 }  // namespace skelsym::bench

@@ -40,19 +40,17 @@ int main(int argc, char** argv) {
   int runs = 5;
   std::vector<std::string> paths;
   for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "--runs" && i + 1 < argc)
-      runs = std::max(1, std::atoi(argv[++i]));
-    else if (a == "--help" || a == "-h") {
-      std::printf("usage: skelsym-bench-point-tree [--runs N] [mesh ...]\n");
+    if (bench::count_option("--runs", argc, argv, i, runs)) continue;
+    if (std::string(argv[i]) == "--help" || std::string(argv[i]) == "-h") {
+      std::printf(
+          "usage: skelsym-bench-point-tree [--runs N] [mesh ...]  (\"x4:\" before a path: "
+          "subdivided)\n");
       return 0;
-    } else
-      paths.push_back(a);
+    }
+    paths.emplace_back(argv[i]);
   }
-  const std::string shared = SKELSYM_SHARED_DATA_DIR;
-  if (paths.empty())
-    paths = {shared + "/meshes/cgal/camel.off", shared + "/meshes/cgal/man.off",
-             "x4:" + shared + "/meshes/cgal/armadillo.off"};
+  paths = bench::meshes_or(paths, SKELSYM_SHARED_DATA_DIR,
+                           {"camel.off", "man.off", "x4:armadillo.off"});
   std::printf(
       "| mesh | points | queries | own tree: build, ms | own tree: query, us | nanoflann: build, "
       "ms | nanoflann: query, us | same distance |\n");

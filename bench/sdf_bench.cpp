@@ -22,22 +22,19 @@ int main(int argc, char** argv) {
   std::vector<std::string> paths;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
-    if (a == "--runs" && i + 1 < argc)
-      runs = std::max(1, std::atoi(argv[++i]));
-    else if (a == "--faces" && i + 1 < argc)
-      sample = std::max(1, std::atoi(argv[++i]));
-    else if (a == "--help" || a == "-h") {
+    if (bench::count_option("--runs", argc, argv, i, runs) ||
+        bench::count_option("--faces", argc, argv, i, sample))
+      continue;
+    if (a == "--help" || a == "-h") {
       std::puts(
           "usage: skelsym-bench-sdf [--runs N] [--faces K] [mesh ...]  (\"x4:\" before a path: "
           "subdivided)");
       return 0;
-    } else
-      paths.push_back(a);
+    }
+    paths.push_back(a);
   }
-  const std::string shared = SKELSYM_SHARED_DATA_DIR;
-  if (paths.empty())
-    paths = {shared + "/meshes/cgal/camel.off", shared + "/meshes/cgal/man.off",
-             shared + "/meshes/cgal/armadillo.off", "x4:" + shared + "/meshes/cgal/armadillo.off"};
+  paths = bench::meshes_or(paths, SKELSYM_SHARED_DATA_DIR,
+                           {"camel.off", "man.off", "armadillo.off", "x4:armadillo.off"});
   std::printf(
       "one thread each; %d sampled faces (evenly spaced), 25 rays per face; median of %d runs\n\n",
       sample, runs);
