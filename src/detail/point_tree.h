@@ -30,7 +30,7 @@ class PointTree {
       for (int d = 0; d < 3; ++d) cloud_.xyz[3 * i + d] = P(cloud_.ids[i], d);
     build_nearest_tree();
   }
-  // The trees refer to cloud_: not movable.
+  // nanoflann's tree refers to cloud_: not copyable.
   PointTree(const PointTree&) = delete;
   PointTree& operator=(const PointTree&) = delete;
 
@@ -66,7 +66,7 @@ class PointTree {
     double best = std::numeric_limits<double>::infinity();
     int at = -1;
     search(0, p, offset, 0.0, best, at);
-    return at < 0 ? -1 : leaf_ids_[static_cast<std::size_t>(at)];
+    return at < 0 ? -1 : cloud_.ids[static_cast<std::size_t>(at)];
   }
 
  private:
@@ -80,23 +80,25 @@ class PointTree {
     int dim = -1;      // inner node: 0, 1 or 2; leaf: -1
     int a = 0, b = 0;  // inner node: left and right child; leaf: its points [a, b)
   };
-  static constexpr int kLeafSize =
-      12;  // on camel (explore program): 8 leaves 11% slower, 16 the same
+  // Points per leaf at most; on camel (explore program) 8 were 11% slower, 16 the same.
+  static constexpr int kLeafSize = 12;
 
+  // Builds the nodes over the points as given, then puts the points in leaf order (nanoflann
+  // indexes them in that order too, so they are stored once).
   void build_nearest_tree() {
     const int n = static_cast<int>(cloud_.ids.size());
     if (n == 0) return;
     std::vector<int> order(static_cast<std::size_t>(n));
     for (int i = 0; i < n; ++i) order[static_cast<std::size_t>(i)] = i;
-    nodes_.reserve(static_cast<std::size_t>(2 * (n / kLeafSize) + 2));
+    nodes_.reserve(static_cast<std::size_t>(4 * n / kLeafSize + 1));  // leaves hold ≥ 6
     build(order, 0, n);
-    leaf_xyz_.resize(3 * static_cast<std::size_t>(n));
-    leaf_ids_.resize(static_cast<std::size_t>(n));
+    Cloud sorted{std::vector<double>(cloud_.xyz.size()), std::vector<int>(cloud_.ids.size())};
     for (std::size_t i = 0; i < order.size(); ++i) {
       const auto j = static_cast<std::size_t>(order[i]);
-      for (std::size_t d = 0; d < 3; ++d) leaf_xyz_[3 * i + d] = cloud_.xyz[3 * j + d];
-      leaf_ids_[i] = cloud_.ids[j];
+      for (std::size_t d = 0; d < 3; ++d) sorted.xyz[3 * i + d] = cloud_.xyz[3 * j + d];
+      sorted.ids[i] = cloud_.ids[j];
     }
+    cloud_ = std::move(sorted);
   }
 
   // Splits the points order[lo, hi) at the median of their widest coordinate.
@@ -135,7 +137,7 @@ class PointTree {
     const Node& nd = nodes_[static_cast<std::size_t>(node)];
     if (nd.dim < 0) {
       for (int i = nd.a; i < nd.b; ++i) {
-        const double* x = &leaf_xyz_[3 * static_cast<std::size_t>(i)];
+        const double* x = &cloud_.xyz[3 * static_cast<std::size_t>(i)];
         const double dx = x[0] - q[0], dy = x[1] - q[1], dz = x[2] - q[2];
         const double d = dx * dx + dy * dy + dz * dz;
         if (d < best) best = d, at = i;
@@ -153,7 +155,8 @@ class PointTree {
     }
   }
 
-  // The indexed rows copied side by side (x, y, z of row ids[i] at 3i), for nanoflann.
+  // The indexed rows (ids) and their coordinates side by side (x, y, z of ids[i] at 3i), in
+  // leaf order once built; also nanoflann's dataset.
   struct Cloud {
     std::vector<double> xyz;
     std::vector<int> ids;
@@ -168,8 +171,6 @@ class PointTree {
                                                       Cloud, 3, std::size_t>;
   Cloud cloud_;
   std::vector<Node> nodes_;
-  std::vector<double> leaf_xyz_;  // the points in leaf order
-  std::vector<int> leaf_ids_;     // their rows of P
   mutable std::once_flag knn_built_;
   mutable std::unique_ptr<KnnTree> knn_tree_;
 };
