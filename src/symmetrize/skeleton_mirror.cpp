@@ -91,11 +91,16 @@ void at_ratio(const SkeletonGraph& g, const std::vector<int>& chain, const std::
                       (1 - f) * frames[e].col(1) + f * frames[e1].col(1), sign);
 }
 
-// Mean of the best four fifths: the worst fifth (joints, parts the other side lacks) does not
-// count. Infinity for none.
+// How many of n values a trimmed mean keeps: the best four fifths; the worst fifth (joints,
+// parts the other side lacks) does not count.
+std::size_t trimmed_count(std::size_t n) {
+  return static_cast<std::size_t>(0.8 * static_cast<double>(n));
+}
+
+// Mean of the best trimmed_count of the values. Infinity for none.
 double trimmed_mean(std::vector<double>& d) {
   if (d.empty()) return std::numeric_limits<double>::infinity();
-  const auto cut = d.begin() + static_cast<long>(0.8 * static_cast<double>(d.size()));
+  const auto cut = d.begin() + static_cast<long>(trimmed_count(d.size()));
   std::nth_element(d.begin(), cut, d.end());
   return std::accumulate(d.begin(), cut, 0.0) /
          static_cast<double>(std::max<long>(1, cut - d.begin()));
@@ -111,7 +116,7 @@ bool trimmed_mean_exceeds(const std::vector<double>& d, std::size_t seen, std::s
                           double bound, std::size_t& next_check, std::vector<double>& scratch) {
   if (seen != next_check) return false;
   next_check += (n - next_check + 1) / 2;
-  const auto cut = static_cast<std::size_t>(0.8 * static_cast<double>(n));
+  const std::size_t cut = trimmed_count(n);
   const std::size_t unseen = n - seen;
   if (cut <= unseen) return false;
   const std::size_t k = cut - unseen;
