@@ -424,6 +424,7 @@ class MirrorPairing {
 
   // The reported map, after the wide rounds (once; on `threads` threads, same result for any).
   std::vector<int> complete(int threads) {
+    if (opt_.plausible_map) reopen_implausible();
     for (int wide = 1; wide <= opt_.wide_pairing_rounds; ++wide) {
       const std::size_t before = open_.size();
       const bool saturated = run_round(opt_.pairing_rounds + wide - 1, threads) < 0;
@@ -437,10 +438,42 @@ class MirrorPairing {
     return completed();
   }
 
+  // How many vertices' reported partner k is not a plausible mirror partner: k's image lies
+  // farther than max_offset from the vertex (a vertex with no mirror is its own partner and
+  // not counted).
+  [[nodiscard]] int implausible(const std::vector<int>& m) const {
+    int n = 0;
+    for (const int i : mirrored_)
+      n += (VS_.row(i) - VR_.row(m[static_cast<std::size_t>(i)])).norm() > max_offset_;
+    return n;
+  }
+
  private:
   double cost(int i, int k) const {  // k's image as the partner of i
     return (VS_.row(i) - VR_.row(k)).norm() / h_ +
            opt_.normal_weight * (1.0 - NS_.row(i).dot(NR_.row(k)));
+  }
+
+  // The local rounds after the first pair left-overs with the nearest left-over images,
+  // however far: 6% of TOSCA david1's vertices; on victoria1 a block of a foot's vertices
+  // paired with themselves, 20 edges from their image. The averaging targets skip such pairs
+  // (max_offset); in the reported map they stand as mutual pairs unless `plausible_map` leaves them
+  // over again here, before the wide rounds, which take only plausible partners.
+  void reopen_implausible() {
+    auto ix = [](int v) { return static_cast<std::size_t>(v); };
+    const std::size_t before = open_.size();
+    for (const int i : mirrored_) {
+      const int k = sym_[ix(i)];
+      if (!done_[ix(i)] || k < i) continue;  // each pair once, from its smaller vertex
+      if ((VS_.row(i) - VR_.row(k)).norm() <= max_offset_ &&
+          (VS_.row(k) - VR_.row(i)).norm() <= max_offset_)
+        continue;
+      done_[ix(i)] = done_[ix(k)] = 0;
+      sym_[ix(i)] = i, sym_[ix(k)] = k;
+      open_.push_back(i);
+      if (k != i) open_.push_back(k);
+    }
+    if (open_.size() != before) std::sort(open_.begin(), open_.end());
   }
 
   // The pairs so far, with each vertex left over taking its best one-way candidate.
@@ -1046,6 +1079,7 @@ static SymmetrizeResult symmetrize_with(const SurfaceMesh& mesh, const SkeletonG
     }
     r.seconds.map_refinement = refine_clock.seconds();
   }
+  r.implausible_partners = static_cast<double>(pairing.implausible(r.symmetric_map)) / nv;
   for (std::size_t k = 0; k < c.pairs.size(); ++k) {
     PairMeasure m;
     m.a_node = c.pairs[k].a_node, m.b_node = c.pairs[k].b_node;

@@ -111,6 +111,7 @@ void write_symmetrize_report(const std::string& path, const SymmetrizeResult& r,
   doc["constrained_vertices"] = r.constrained_vertices;
   doc["untangled_faces"] = r.untangled_faces;
   doc["involution_violation"] = r.involution_violation;
+  doc["implausible_partners"] = r.implausible_partners;
   if (options.refine_map)
     doc["map_refinement"] = {{"landmarks_sampled", r.map_landmarks_sampled},
                              {"landmarks_kept", r.map_landmarks_kept},

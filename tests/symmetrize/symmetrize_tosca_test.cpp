@@ -176,6 +176,34 @@ TEST_CASE("TOSCA: shoulders and hips take the torso's plane where it lands on th
   }
 }
 
+TEST_CASE("TOSCA: --plausible-map reports no far partners, and a better map",
+          "[symmetrize][tosca]") {
+  // The local pairing rounds pair left-overs with the nearest left-over images however far:
+  // on david1 6.3% of the vertices had a reported partner whose image lay beyond max_offset
+  // (on victoria1 a block of a foot's vertices was paired with itself). With plausible_map those
+  // pairs are undone and their vertices keep their nearest mirror image (measured 2026-12-23: 85.9
+  // → 87.6% within 0.05, involution violation 0.7 → 3.6%, the output shape the same).
+  const ToscaChain david1("david1");
+  const SymmetrizeResult r = symmetrize(david1.mesh, david1.backbone.skeleton, david1.backbone.path,
+                                        david1.backbone.pairs);
+  SymmetrizeOptions plausible;
+  plausible.plausible_map = true;
+  const SymmetrizeResult p = symmetrize(david1.mesh, david1.backbone.skeleton, david1.backbone.path,
+                                        david1.backbone.pairs, plausible);
+  const SymmetryMapScore s = score_symmetric_map(r.mesh, r.symmetric_map, david1.ground_truth);
+  const SymmetryMapScore sp = score_symmetric_map(p.mesh, p.symmetric_map, david1.ground_truth);
+  WARN("david1: implausible partners "
+       << 100 * r.implausible_partners << "% -> " << 100 * p.implausible_partners
+       << "%, within 0.05 " << 100 * s.fraction_within << "% -> " << 100 * sp.fraction_within
+       << "%, involution violation " << 100 * r.involution_violation << "% -> "
+       << 100 * p.involution_violation << "%");
+  CHECK(p.mesh.V == r.mesh.V);
+  CHECK(r.implausible_partners > 0.03);
+  CHECK(p.implausible_partners < 0.1 * r.implausible_partners);
+  CHECK(sp.fraction_within >= s.fraction_within + 0.01);
+  CHECK(p.involution_violation <= 0.05);
+}
+
 TEST_CASE("TOSCA evaluation, all shapes (report)", "[.tosca-eval]") {
   for (const char* shape : {"david0", "david1", "michael0", "victoria0", "victoria1", "cat0", "cat1", "dog0",
                             "centaur0", "horse0", "horse5", "wolf0", "wolf1"}) {

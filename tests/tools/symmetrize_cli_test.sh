@@ -124,6 +124,17 @@ s = d["symmetric_map"]
 assert all(0 <= x < len(s) for x in s)
 assert "map_refinement" not in json.load(open(os.path.join(sys.argv[1], "r1.json")))
 PY
+# Plausible pairs only: the same mesh, no more far partners than the default map has.
+expect 0 "--plausible-map" -- "$tool" "$mesh" -o "$work/pm.off" --report "$work/pm.json" --plausible-map -q
+cmp -s "$work/pm.off" "$work/out1.off" && passes=$((passes+1)) || { echo "FAIL --plausible-map changed the mesh"; fails=$((fails+1)); }
+python3 - "$work" <<'PY' && passes=$((passes+1)) || fails=$((fails+1))
+import json, os, sys
+p = json.load(open(os.path.join(sys.argv[1], "pm.json")))
+d = json.load(open(os.path.join(sys.argv[1], "r1.json")))
+assert 0 <= p["implausible_partners"] <= d["implausible_partners"] <= 1, (p["implausible_partners"], d["implausible_partners"])
+assert len(p["symmetric_map"]) == len(d["symmetric_map"])
+PY
+expect 1 "--plausible-map in copy mode" -- "$tool" "$mesh" -o "$work/x.off" --mode copy --plausible-map
 expect 1 "--refine-map in copy mode" -- "$tool" "$mesh" -o "$work/x.off" --mode copy --refine-map
 expect 1 "--extrinsic in copy mode" -- "$tool" "$mesh" -o "$work/x.off" --mode copy --extrinsic
 expect 2 "--steps negative" -- "$tool" "$mesh" -o "$work/x.off" --steps -1

@@ -89,6 +89,11 @@ int main(int argc, char** argv) {
       "refine the reported symmetric map by geodesic consistency (better on posed shapes; "
       "costs more than the rest of the symmetrization; skipped above --refine-map-max-vertices, "
       "docs/symmetrize.md)");
+  sg->add_flag(
+      "--plausible-map", opt.plausible_map,
+      "report plausible pairs only: a vertex with no partner near its mirror image keeps that "
+      "image one way instead of a far mutual partner (more accurate; further from an involution "
+      "where the sides are sampled differently, docs/symmetrize.md)");
   sg->add_option("--refine-map-max-vertices", opt.refine_map_max_vertices,
                  "the largest mesh --refine-map runs on (a warning above)")
       ->capture_default_str()
@@ -124,6 +129,7 @@ int main(int argc, char** argv) {
     copt.from = parse_copy_source(from);
     if (copy && (extrinsic || steps > 0)) throw InvalidInput("--extrinsic and --steps are for average mode");
     if (copy && opt.refine_map) throw InvalidInput("--refine-map is for average mode");
+    if (copy && opt.plausible_map) throw InvalidInput("--plausible-map is for average mode");
     if (!(eopt.rounds >= 1)) throw InvalidInput("--extrinsic-rounds must be at least 1");
     // OUT.stepK.EXT for K = 1..steps (zero-padded to a common width).
     auto step_path = [&](int k) {

@@ -95,6 +95,18 @@ struct SymmetrizeOptions {
   /// 3.5%, horse.ply 5.5% / 3.9%, libigl armadillo 6.4% / 4.3%, ground-truth scores within
   /// 0.3 points (docs/symmetrize.md).
   int augmenting_path_pairs = 32;
+  /// The reported map keeps plausible pairs only: a pair of the local rounds whose vertices
+  /// lie farther apart than `max_offset` after reflection is undone before the wide rounds,
+  /// and a vertex left without a plausible partner keeps its nearest mirror image, one way.
+  /// Off (the default), such pairs stand, which keeps the map an involution where the two
+  /// sides are sampled differently (a longer or thicker limb has more vertices), but pairs
+  /// vertices far from their image: 6% of TOSCA david1's, up to 18% on real meshes; on
+  /// victoria1 a block of a foot's vertices was paired with itself. Measured
+  /// (docs/symmetrize.md, "Plausible pairs only"): TOSCA 5k within 0.05, mean 93.6 → 94.4%;
+  /// vertices not in mutual pairs up to 3.6% there, but 6.1% on the generated figures with
+  /// unequal limbs and 5–13% on 8 of 20 CGAL, libigl and other animals. The output shape does
+  /// not depend on it. `--plausible-map`
+  bool plausible_map = false;
   /// A correspondence whose two vertices lie farther apart than this (unit-cube units) after
   /// reflection is not used as a constraint (our stand-in for the paper's spectral
   /// geodesic-consistency pruning; docs/symmetrize.md).
@@ -212,6 +224,9 @@ struct SymmetrizeResult {
   /// Entry i: the output vertex mirroring vertex i.
   std::vector<int> symmetric_map;
   double involution_violation = 0;  ///< fraction of i with symmetric_map[symmetric_map[i]] ≠ i
+  /// Fraction of the vertices whose reported partner is not a plausible mirror partner: the
+  /// partner's image lies farther than `max_offset` from the vertex (`plausible_map`).
+  double implausible_partners = 0;
   /// With `refine_map`: landmark pairs sampled and kept, and the vertices whose image changed.
   int map_landmarks_sampled = 0, map_landmarks_kept = 0, map_refined_vertices = 0;
   int constrained_vertices = 0;     ///< vertices with a kept correspondence constraint
