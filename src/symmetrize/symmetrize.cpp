@@ -457,8 +457,8 @@ class MirrorPairing {
   // The local rounds after the first pair left-overs with the nearest left-over images,
   // however far: 6% of TOSCA david1's vertices; on victoria1 a block of a foot's vertices
   // paired with themselves, 20 edges from their image. The averaging targets skip such pairs
-  // (max_offset); in the reported map they stand as mutual pairs unless `plausible_map` leaves them
-  // over again here, before the wide rounds, which take only plausible partners.
+  // (max_offset); in the reported map they stand as mutual pairs unless `plausible_map`
+  // leaves them over again here, before the wide rounds, which take only plausible partners.
   void reopen_implausible() {
     auto ix = [](int v) { return static_cast<std::size_t>(v); };
     const std::size_t before = open_.size();
