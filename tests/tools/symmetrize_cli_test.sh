@@ -109,6 +109,7 @@ PY
 # The summary says when the skeleton was contracted on a decimated proxy, and only then.
 expect 0 "symmetrize on a proxy skeleton" -- "$tool" "$mesh" -o "$work/px.off" --proxy-above-faces 1 --proxy-faces 4000
 grep -q "seconds: skeleton [0-9.]* (proxy)," "$work/out.txt" && passes=$((passes+1)) || { echo "FAIL the summary does not say proxy"; fails=$((fails+1)); }
+grep -q "map involution violation [0-9.]*%, far partners [0-9.]*% |" "$work/out.txt" && passes=$((passes+1)) || { echo "FAIL the summary does not give the map's far partners"; fails=$((fails+1)); }
 expect 0 "symmetrize on the full mesh" -- "$tool" "$mesh" -o "$work/fm.off" --proxy-above-faces 0
 grep -q "(proxy)" "$work/out.txt" && { echo "FAIL the summary says proxy for the full mesh"; fails=$((fails+1)); } || passes=$((passes+1))
 # The map's geodesic refinement changes the reported map, not the mesh.

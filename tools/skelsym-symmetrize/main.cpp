@@ -263,11 +263,13 @@ int main(int argc, char** argv) {
     }
     if (!quiet) {
       print_warnings(r.warnings, wr);
-      std::printf("%s: %zu pairs, %zu chains, %d vertices | map involution violation %.1f%% | seconds: skeleton "
-                  "%.2f%s, backbone %.2f, symmetrize %.2f\n",
-                  output.c_str(), r.pairs.size(), r.correspondence.chains.size(), r.mesh.num_vertices(),
-                  100.0 * r.involution_violation, skeleton_seconds, proxy_skeleton ? " (proxy)" : "",
-                  backbone_seconds, r.seconds.total);
+      std::printf(
+          "%s: %zu pairs, %zu chains, %d vertices | map involution violation %.1f%%, far partners "
+          "%.1f%% | "
+          "seconds: skeleton %.2f%s, backbone %.2f, symmetrize %.2f\n",
+          output.c_str(), r.pairs.size(), r.correspondence.chains.size(), r.mesh.num_vertices(),
+          100.0 * r.involution_violation, 100.0 * r.implausible_partners, skeleton_seconds,
+          proxy_skeleton ? " (proxy)" : "", backbone_seconds, r.seconds.total);
       if (!r.unused.removed.empty())
         std::printf("%s: %zu unused segment%s removed with %s surface, %d -> %d vertices (the report maps "
                     "them; --keep-unused keeps them)\n",
