@@ -104,8 +104,8 @@ struct SymmetrizeOptions {
   /// victoria1 a block of a foot's vertices was paired with itself. Measured
   /// (docs/symmetrize.md, "Plausible pairs only"): TOSCA 5k within 0.05, mean 93.6 → 94.4%;
   /// vertices not in mutual pairs up to 3.6% there, but 6.1% on a generated figure with
-  /// 20% longer right limbs and 5–13% on 8 of 20 CGAL, libigl and other animals. The output shape does
-  /// not depend on it. `--plausible-map`
+  /// 20% longer right limbs and 5–13% on 8 of 20 CGAL, libigl and other animals. The output shape
+  /// does not depend on it. `--plausible-map`
   bool plausible_map = false;
   /// A correspondence whose two vertices lie farther apart than this (unit-cube units) after
   /// reflection is not used as a constraint (our stand-in for the paper's spectral
