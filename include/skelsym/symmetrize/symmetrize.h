@@ -225,7 +225,9 @@ struct SymmetrizeResult {
   std::vector<int> symmetric_map;
   double involution_violation = 0;  ///< fraction of i with symmetric_map[symmetric_map[i]] ≠ i
   /// Fraction of the vertices whose reported partner is not a plausible mirror partner: the
-  /// partner's image lies farther than `max_offset` from the vertex (`plausible_map`).
+  /// partner's image lies farther than `max_offset` from the vertex (`plausible_map`). The
+  /// images are the reflection's, so with `refine_map` this also counts the refinement's
+  /// deliberate departures from them.
   double implausible_partners = 0;
   /// With `refine_map`: landmark pairs sampled and kept, and the vertices whose image changed.
   int map_landmarks_sampled = 0, map_landmarks_kept = 0, map_refined_vertices = 0;
