@@ -275,6 +275,35 @@ void add_tube(Grid& g, const Tube& t, double k, bool plain_min) {
       }
 }
 
+// Blends two tubes into the field as one, smooth_min(value, smooth_min(d_a, d_b)): unlike
+// two add_tube calls in a row it does not depend on which of the two comes first, so a pair
+// of mirror-image tubes gives a mirror-symmetric field (smooth_min is commutative, not
+// associative). Points outside both boxes keep their value, as with add_tube.
+void add_tube_pair(Grid& g, const Tube& a, const Tube& b, double k) {
+  Vec3 lo = a.points.front(), hi = a.points.front();
+  double rmax = 0.0;
+  for (const Tube* t : {&a, &b})
+    for (std::size_t i = 0; i < t->points.size(); ++i) {
+      lo = lo.cwiseMin(t->points[i]);
+      hi = hi.cwiseMax(t->points[i]);
+      rmax = std::max(rmax, t->radii[i]);
+    }
+  const double pad = rmax + k + 3.0 * g.h;
+  int i0[3], i1[3];
+  const int n[3] = {g.nx, g.ny, g.nz};
+  for (int c = 0; c < 3; ++c) {
+    i0[c] = std::max(0, static_cast<int>(std::floor((lo(c) - pad - g.origin(c)) / g.h)));
+    i1[c] = std::min(n[c] - 1, static_cast<int>(std::ceil((hi(c) + pad - g.origin(c)) / g.h)));
+  }
+  for (int kz = i0[2]; kz <= i1[2]; ++kz)
+    for (int jy = i0[1]; jy <= i1[1]; ++jy)
+      for (int ix = i0[0]; ix <= i1[0]; ++ix) {
+        double& value = g.v[g.index(ix, jy, kz)];
+        const Vec3 p = g.point(ix, jy, kz);
+        value = smooth_min(value, smooth_min(tube_distance(a, p), tube_distance(b, p), k), k);
+      }
+}
+
 int permutation_parity(const int p[4]) {
   int inversions = 0;
   for (int a = 0; a < 4; ++a)
@@ -286,7 +315,11 @@ int permutation_parity(const int p[4]) {
 // tetrahedra around its main diagonal (the same split in every cube, so neighbours share
 // faces), crossing points are shared per grid edge, and triangles are oriented from the
 // negative (inside) towards the positive side. No grid value may be exactly zero.
-SurfaceMesh marching_tetrahedra(const Grid& g) {
+//
+// With `mirror_x_below` set, cubes whose far x face lies at or below it take the mirror image
+// of that split (x flipped, two corners swapped to keep the orientation). Both splits cut a
+// face normal to x along the same diagonal, so the two halves still share their faces.
+SurfaceMesh marching_tetrahedra(const Grid& g, const double* mirror_x_below = nullptr) {
   std::vector<Vec3> verts;
   std::vector<std::array<int, 3>> faces;
   std::unordered_map<std::uint64_t, int> edge_vertex;
@@ -338,7 +371,13 @@ SurfaceMesh marching_tetrahedra(const Grid& g) {
         }
         if (negatives == 0 || negatives == 8) continue;
         for (int c = 0; c < 8; ++c) pos[c] = g.point(ix + (c & 1), jy + ((c >> 1) & 1), kz + ((c >> 2) & 1));
-        for (const auto& tet : tets) {
+        const bool mirrored = mirror_x_below != nullptr && pos[1].x() <= *mirror_x_below;
+        for (const auto& kuhn : tets) {
+          int tet[4] = {kuhn[0], kuhn[1], kuhn[2], kuhn[3]};
+          if (mirrored) {
+            for (int& c : tet) c ^= 1;
+            std::swap(tet[1], tet[2]);
+          }
           int inside[4], outside[4], ni = 0, no = 0;
           for (int q = 0; q < 4; ++q) (val[tet[q]] < 0 ? inside[ni++] : outside[no++]) = q;
           if (ni == 0 || ni == 4) continue;
@@ -518,8 +557,12 @@ Figure make_figure(const FigureOptions& o) {
 
   // Implicit model on a grid: spine, then each limb blended in.
   std::vector<std::pair<Tube, double>> tubes;
+  std::vector<const Limb*> tube_limb;  // the limb of each of the first tubes (claws have none)
   for (const Posed& p : posed)
-    if (p.present) tubes.emplace_back(make_tube(p.limb.joints, p.limb.radius_base, p.limb.radius_tip), p.k);
+    if (p.present) {
+      tubes.emplace_back(make_tube(p.limb.joints, p.limb.radius_base, p.limb.radius_tip), p.k);
+      tube_limb.push_back(&p.limb);
+    }
   // Claws: no random draws, so the rest of the figure is unchanged.
   for (const int id : o.claw_limbs) {
     const Limb* l = fig.limb(id);
@@ -554,19 +597,49 @@ Figure make_figure(const FigureOptions& o) {
   g.h = fig.voxel = o.voxel * fig.size;
   const double pad = 3.0 * g.h;
   g.origin = lo - Vec3::Constant(pad);
-  const Vec3 extent = hi - lo + Vec3::Constant(2.0 * pad);
+  if (o.mirror_symmetric_grid) {
+    // x = 0 on a grid plane, and as many cells on each side as either needs.
+    const int half = static_cast<int>(std::ceil((std::max(-lo.x(), hi.x()) + pad) / g.h));
+    g.origin.x() = -half * g.h;
+    hi.x() = half * g.h - pad;
+  }
+  // (The plain grid's expression, kept so that its figures stay the same to the bit.)
+  const Vec3 extent = o.mirror_symmetric_grid ? Vec3(hi - g.origin + Vec3::Constant(pad))
+                                              : Vec3(hi - lo + Vec3::Constant(2.0 * pad));
   g.nx = static_cast<int>(std::ceil(extent.x() / g.h)) + 1;
   g.ny = static_cast<int>(std::ceil(extent.y() / g.h)) + 1;
   g.nz = static_cast<int>(std::ceil(extent.z() / g.h)) + 1;
   g.v.assign(static_cast<std::size_t>(g.nx) * g.ny * g.nz, 10.0 * fig.size);
   add_tube(g, spine, 0.0, true);
-  for (const auto& t : tubes) add_tube(g, t.first, t.second, false);
+  if (!o.mirror_symmetric_grid) {
+    for (const auto& t : tubes) add_tube(g, t.first, t.second, false);
+  } else {
+    // Partner tubes with the same blend radius go in together (add_tube_pair), so that a
+    // figure with no asymmetry gets a mirror-symmetric field.
+    std::vector<char> done(tubes.size(), 0);
+    for (std::size_t i = 0; i < tubes.size(); ++i) {
+      if (done[i]) continue;
+      std::size_t partner = tubes.size();
+      for (std::size_t j = i + 1; i < tube_limb.size() && j < tube_limb.size(); ++j)
+        if (!done[j] && tube_limb[i]->pair == tube_limb[j]->id &&
+            tubes[i].second == tubes[j].second)
+          partner = j;
+      if (partner < tubes.size()) {
+        add_tube_pair(g, tubes[i].first, tubes[partner].first, tubes[i].second);
+        done[partner] = 1;
+      } else {
+        add_tube(g, tubes[i].first, tubes[i].second, false);
+      }
+      done[i] = 1;
+    }
+  }
   // Exact zeros would put mesh vertices on grid corners shared by many edges.
   const double nudge = 1e-9 * g.h;
   for (double& v : g.v)
     if (v == 0.0) v = nudge;
 
-  fig.mesh = marching_tetrahedra(g);
+  const double mirror_x = 0.5 * g.h;  // cubes up to x = 0, allowing for rounding
+  fig.mesh = marching_tetrahedra(g, o.mirror_symmetric_grid ? &mirror_x : nullptr);
   fig.seconds = clock.seconds();
   return fig;
 }

@@ -52,6 +52,13 @@ struct FigureOptions {
   double voxel = 0.014;
   /// Smooth-union (blend) radius of a limb with the rest, as a multiple of its base radius.
   double blend = 1.0;
+  /// Mesh the two sides alike: x = 0 becomes a grid plane and the cubes on its negative side
+  /// are split into the mirror image of the Kuhn tetrahedra. Off, every cube gets the same
+  /// split, and the +x side (A) is sampled about 15% more densely than the −x side
+  /// (docs/figure_generator.md, Limits). On, a figure with no asymmetry and `pose_angle_deg`
+  /// 0 is meshed as its own mirror image. Off by default: the tests' measured figures are
+  /// those of the plain split.
+  bool mirror_symmetric_grid = false;
 };
 
 /// Ground truth of one limb.

@@ -4,6 +4,8 @@
 #include <catch2/catch.hpp>
 
 #include <algorithm>
+#include <array>
+#include <cmath>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -98,6 +100,54 @@ TEST_CASE("generated figures are closed, manifold, genus 0, one outward componen
       REQUIRE(c.ready_for_skeleton);
       REQUIRE(c.signed_volume > 0.0);
     }
+}
+
+namespace {
+
+// How many vertices of `m` have no vertex at their mirror image across x = 0 (within `tol`).
+int vertices_without_mirror(const SurfaceMesh& m, double tol) {
+  std::vector<std::array<double, 3>> sorted(static_cast<std::size_t>(m.num_vertices()));
+  for (int v = 0; v < m.num_vertices(); ++v) sorted[v] = {m.V(v, 0), m.V(v, 1), m.V(v, 2)};
+  std::sort(sorted.begin(), sorted.end());
+  int missing = 0;
+  for (int v = 0; v < m.num_vertices(); ++v) {
+    const std::array<double, 3> image = {-m.V(v, 0), m.V(v, 1), m.V(v, 2)};
+    auto it = std::lower_bound(sorted.begin(), sorted.end(),
+                               std::array<double, 3>{image[0] - tol, -1e300, -1e300});
+    bool found = false;
+    for (; it != sorted.end() && (*it)[0] <= image[0] + tol && !found; ++it)
+      found = std::abs((*it)[1] - image[1]) <= tol && std::abs((*it)[2] - image[2]) <= tol;
+    missing += !found;
+  }
+  return missing;
+}
+
+}  // namespace
+
+TEST_CASE(
+    "with a mirror-symmetric grid, an unposed symmetric figure is meshed as its own mirror image",
+    "[generator]") {
+  for (const bool quadruped : {false, true}) {
+    FigureOptions o = quadruped ? quadruped_preset(2) : human_preset(2);
+    o.length_asymmetry = o.thickness_asymmetry = 0.0;
+    o.pose_angle_deg = 0.0;
+    o.mirror_symmetric_grid = true;
+    const Figure mirrored = make_figure(o);
+    INFO((quadruped ? "quadruped" : "human")
+         << ", " << mirrored.mesh.num_vertices() << " vertices");
+    const MeshCheck c = check_mesh(mirrored.mesh);
+    CHECK(c.closed);
+    CHECK(c.manifold);
+    CHECK(c.components == 1);
+    CHECK(c.genus == 0);
+    CHECK(c.degenerate_faces == 0);
+    const double tol = 1e-9 * mirrored.size;
+    CHECK(vertices_without_mirror(mirrored.mesh, tol) == 0);
+    // The plain split is not its own mirror image: most crossing points have no partner.
+    o.mirror_symmetric_grid = false;
+    const Figure plain = make_figure(o);
+    CHECK(vertices_without_mirror(plain.mesh, tol) > plain.mesh.num_vertices() / 4);
+  }
 }
 
 TEST_CASE("a seed gives the same figure, another seed a different one", "[generator]") {

@@ -2,7 +2,10 @@
 // validity, the symmetric map, thickness and length equalization, and bad input.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
+#include <map>
 #include <set>
 #include <string>
 #include <vector>
@@ -238,6 +241,62 @@ TEST_CASE("generated figures: equal limbs stay as they were", "[symmetrize][gene
       }
     }
   CHECK(figures >= 6);  // measured: all 8 solved
+}
+
+TEST_CASE("an exactly symmetric figure keeps its shape and gets its exact mirror map",
+          "[symmetrize][generated][slow]") {
+  // Unposed figures with no asymmetry, meshed alike on both sides (mirror_symmetric_grid):
+  // every vertex has a vertex at its mirror image, a ground truth per vertex. Measured
+  // 2026-12-23 (seeds 1–4): the map pairs 91.5–99.8% of the vertices within 2 edge lengths of
+  // their exact mirror (56–86% exactly), 0–0.4% not mutual, 0–1.2% far partners; the output
+  // moves the vertices by 0.02–0.40 edge lengths on average, at most 1.9.
+  for (const bool quadruped : {false, true})
+    for (const std::uint32_t seed : {1u, 2u}) {
+      FigureOptions o = quadruped ? quadruped_preset(seed) : human_preset(seed);
+      o.length_asymmetry = o.thickness_asymmetry = 0.0;
+      o.pose_angle_deg = 0.0;
+      o.mirror_symmetric_grid = true;
+      const Figure f = make_figure(o);
+      const int n = f.mesh.num_vertices();
+      INFO((quadruped ? "quadruped " : "human ") << seed << ", " << n << " vertices");
+      // The exact mirror of each vertex: its image's coordinates, rounded far below an edge.
+      const double scale = 1e7 / f.size;
+      auto key = [scale](double x, double y, double z) {
+        return std::array<long, 3>{std::lround(x * scale), std::lround(y * scale),
+                                   std::lround(z * scale)};
+      };
+      std::map<std::array<long, 3>, int> at;
+      for (int v = 0; v < n; ++v) at[key(f.mesh.V(v, 0), f.mesh.V(v, 1), f.mesh.V(v, 2))] = v;
+      std::vector<int> exact(static_cast<std::size_t>(n), -1);
+      for (int v = 0; v < n; ++v) {
+        const auto it = at.find(key(-f.mesh.V(v, 0), f.mesh.V(v, 1), f.mesh.V(v, 2)));
+        if (it != at.end()) exact[static_cast<std::size_t>(v)] = it->second;
+      }
+      REQUIRE(std::count(exact.begin(), exact.end(), -1) == 0);
+      const Chain c = run_chain(f.mesh);
+      REQUIRE(solved(f, c.backbone));
+      double edge = 0;
+      for (int i = 0; i < f.mesh.num_faces(); ++i)
+        for (int k = 0; k < 3; ++k)
+          edge += (f.mesh.V.row(f.mesh.F(i, k)) - f.mesh.V.row(f.mesh.F(i, (k + 1) % 3))).norm();
+      edge /= 3.0 * f.mesh.num_faces();
+      int near = 0;
+      double moved = 0;
+      for (int v = 0; v < n; ++v) {
+        const int m = c.result.symmetric_map[static_cast<std::size_t>(v)];
+        near += (f.mesh.V.row(m) - f.mesh.V.row(exact[static_cast<std::size_t>(v)])).norm() <=
+                2.0 * edge;
+        moved = std::max(moved, (c.result.mesh.V.row(v) - f.mesh.V.row(v)).norm());
+      }
+      WARN((quadruped ? "quadruped " : "human ")
+           << seed << ": " << 100.0 * near / n
+           << "% within 2 edges of the exact mirror, moved at most " << moved / edge
+           << " edge lengths");
+      CHECK(near >= 0.95 * n);
+      CHECK(moved <= 2.5 * edge);
+      CHECK(c.result.involution_violation <= 0.01);
+      CHECK(c.result.implausible_partners <= 0.01);
+    }
 }
 
 TEST_CASE("the symmetric map is a near-involution that maps left tips to right tips", "[symmetrize][generated]") {
