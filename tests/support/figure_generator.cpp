@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <initializer_list>
 #include <limits>
 #include <random>
 #include <string>
@@ -249,16 +250,20 @@ struct Grid {
   [[nodiscard]] Vec3 point(int i, int j, int k) const { return origin + h * Vec3(i, j, k); }
 };
 
-// Combines a tube into the field inside its bounding box (plus blend and a margin); outside
-// the box the tube is farther than the blend radius, so it would change nothing there.
-void add_tube(Grid& g, const Tube& t, double k, bool plain_min) {
-  Vec3 lo = t.points.front(), hi = t.points.front();
+// Calls update(value, point) for every grid point inside the tubes' common bounding box, plus
+// the blend radius k and a margin: outside it each tube is farther than k, so blending it in
+// would change nothing there.
+template <typename Update>
+void update_near(Grid& g, std::initializer_list<const Tube*> tubes, double k, Update update) {
+  const Tube& first = **tubes.begin();
+  Vec3 lo = first.points.front(), hi = first.points.front();
   double rmax = 0.0;
-  for (std::size_t i = 0; i < t.points.size(); ++i) {
-    lo = lo.cwiseMin(t.points[i]);
-    hi = hi.cwiseMax(t.points[i]);
-    rmax = std::max(rmax, t.radii[i]);
-  }
+  for (const Tube* t : tubes)
+    for (std::size_t i = 0; i < t->points.size(); ++i) {
+      lo = lo.cwiseMin(t->points[i]);
+      hi = hi.cwiseMax(t->points[i]);
+      rmax = std::max(rmax, t->radii[i]);
+    }
   const double pad = rmax + k + 3.0 * g.h;
   int i0[3], i1[3];
   const int n[3] = {g.nx, g.ny, g.nz};
@@ -268,40 +273,25 @@ void add_tube(Grid& g, const Tube& t, double k, bool plain_min) {
   }
   for (int kz = i0[2]; kz <= i1[2]; ++kz)
     for (int jy = i0[1]; jy <= i1[1]; ++jy)
-      for (int ix = i0[0]; ix <= i1[0]; ++ix) {
-        double& value = g.v[g.index(ix, jy, kz)];
-        const double d = tube_distance(t, g.point(ix, jy, kz));
-        value = plain_min ? std::min(value, d) : smooth_min(value, d, k);
-      }
+      for (int ix = i0[0]; ix <= i1[0]; ++ix) update(g.v[g.index(ix, jy, kz)], g.point(ix, jy, kz));
+}
+
+// Combines a tube into the field (plain minimum or smooth union).
+void add_tube(Grid& g, const Tube& t, double k, bool plain_min) {
+  update_near(g, {&t}, k, [&](double& value, const Vec3& p) {
+    const double d = tube_distance(t, p);
+    value = plain_min ? std::min(value, d) : smooth_min(value, d, k);
+  });
 }
 
 // Blends two tubes into the field as one, smooth_min(value, smooth_min(d_a, d_b)): unlike
 // two add_tube calls in a row it does not depend on which of the two comes first, so a pair
 // of mirror-image tubes gives a mirror-symmetric field (smooth_min is commutative, not
-// associative). Points outside both boxes keep their value, as with add_tube.
+// associative).
 void add_tube_pair(Grid& g, const Tube& a, const Tube& b, double k) {
-  Vec3 lo = a.points.front(), hi = a.points.front();
-  double rmax = 0.0;
-  for (const Tube* t : {&a, &b})
-    for (std::size_t i = 0; i < t->points.size(); ++i) {
-      lo = lo.cwiseMin(t->points[i]);
-      hi = hi.cwiseMax(t->points[i]);
-      rmax = std::max(rmax, t->radii[i]);
-    }
-  const double pad = rmax + k + 3.0 * g.h;
-  int i0[3], i1[3];
-  const int n[3] = {g.nx, g.ny, g.nz};
-  for (int c = 0; c < 3; ++c) {
-    i0[c] = std::max(0, static_cast<int>(std::floor((lo(c) - pad - g.origin(c)) / g.h)));
-    i1[c] = std::min(n[c] - 1, static_cast<int>(std::ceil((hi(c) + pad - g.origin(c)) / g.h)));
-  }
-  for (int kz = i0[2]; kz <= i1[2]; ++kz)
-    for (int jy = i0[1]; jy <= i1[1]; ++jy)
-      for (int ix = i0[0]; ix <= i1[0]; ++ix) {
-        double& value = g.v[g.index(ix, jy, kz)];
-        const Vec3 p = g.point(ix, jy, kz);
-        value = smooth_min(value, smooth_min(tube_distance(a, p), tube_distance(b, p), k), k);
-      }
+  update_near(g, {&a, &b}, k, [&](double& value, const Vec3& p) {
+    value = smooth_min(value, smooth_min(tube_distance(a, p), tube_distance(b, p), k), k);
+  });
 }
 
 int permutation_parity(const int p[4]) {
