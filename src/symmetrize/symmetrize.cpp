@@ -449,6 +449,12 @@ class MirrorPairing {
   }
 
  private:
+  // Both images within max_offset of the other vertex: i and k may be mirror partners.
+  [[nodiscard]] bool plausible(int i, int k) const {
+    return (VS_.row(i) - VR_.row(k)).norm() <= max_offset_ &&
+           (VS_.row(k) - VR_.row(i)).norm() <= max_offset_;
+  }
+
   double cost(int i, int k) const {  // k's image as the partner of i
     return (VS_.row(i) - VR_.row(k)).norm() / h_ +
            opt_.normal_weight * (1.0 - NS_.row(i).dot(NR_.row(k)));
@@ -465,9 +471,7 @@ class MirrorPairing {
     for (const int i : mirrored_) {
       const int k = sym_[ix(i)];
       if (!done_[ix(i)] || k < i) continue;  // each pair once, from its smaller vertex
-      if ((VS_.row(i) - VR_.row(k)).norm() <= max_offset_ &&
-          (VS_.row(k) - VR_.row(i)).norm() <= max_offset_)
-        continue;
+      if (plausible(i, k)) continue;
       done_[ix(i)] = done_[ix(k)] = 0;
       sym_[ix(i)] = i, sym_[ix(k)] = k;
       open_.push_back(i);
@@ -626,9 +630,7 @@ class MirrorPairing {
           // A wide round pairs only plausible partners (as the targets' max_offset), both
           // ways: farther ones are not a mirror image, and the vertex keeps its nearest image
           // instead.
-          if (wide > 0 && ((VS_.row(i) - VR_.row(k)).norm() > max_offset ||
-                           (VS_.row(k) - VR_.row(i)).norm() > max_offset))
-            continue;
+          if (wide > 0 && !plausible(i, k)) continue;
           out.push_back({c + cost(k, i), std::min(i, k), std::max(i, k)});
         }
       }

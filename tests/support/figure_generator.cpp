@@ -610,10 +610,11 @@ Figure make_figure(const FigureOptions& o) {
     for (std::size_t i = 0; i < tubes.size(); ++i) {
       if (done[i]) continue;
       std::size_t partner = tubes.size();
-      for (std::size_t j = i + 1; i < tube_limb.size() && j < tube_limb.size(); ++j)
-        if (!done[j] && tube_limb[i]->pair == tube_limb[j]->id &&
-            tubes[i].second == tubes[j].second)
-          partner = j;
+      if (i < tube_limb.size())  // a limb's tube, not a claw's
+        for (std::size_t j = i + 1; j < tube_limb.size() && partner == tubes.size(); ++j)
+          if (!done[j] && tube_limb[i]->pair == tube_limb[j]->id &&
+              tubes[i].second == tubes[j].second)
+            partner = j;
       if (partner < tubes.size()) {
         add_tube_pair(g, tubes[i].first, tubes[partner].first, tubes[i].second);
         done[partner] = 1;
@@ -632,6 +633,26 @@ Figure make_figure(const FigureOptions& o) {
   fig.mesh = marching_tetrahedra(g, o.mirror_symmetric_grid ? &mirror_x : nullptr);
   fig.seconds = clock.seconds();
   return fig;
+}
+
+std::vector<int> mirror_vertices(const SurfaceMesh& mesh, double tolerance) {
+  const int n = mesh.num_vertices();
+  std::vector<int> by_x(static_cast<std::size_t>(n));
+  for (int v = 0; v < n; ++v) by_x[static_cast<std::size_t>(v)] = v;
+  std::sort(by_x.begin(), by_x.end(), [&](int a, int b) { return mesh.V(a, 0) < mesh.V(b, 0); });
+  std::vector<int> mirror(static_cast<std::size_t>(n), -1);
+  for (int v = 0; v < n; ++v) {
+    const double x = -mesh.V(v, 0);
+    auto it = std::lower_bound(by_x.begin(), by_x.end(), x - tolerance,
+                               [&](int a, double value) { return mesh.V(a, 0) < value; });
+    for (; it != by_x.end() && mesh.V(*it, 0) <= x + tolerance; ++it)
+      if (std::abs(mesh.V(*it, 1) - mesh.V(v, 1)) <= tolerance &&
+          std::abs(mesh.V(*it, 2) - mesh.V(v, 2)) <= tolerance) {
+        mirror[static_cast<std::size_t>(v)] = *it;
+        break;
+      }
+  }
+  return mirror;
 }
 
 FigureOptions human_preset(std::uint32_t seed) {

@@ -116,4 +116,10 @@ FigureOptions quadruped_preset(std::uint32_t seed);
 /// point), length asymmetry 0.2, pose 20°.
 FigureOptions insect_preset(std::uint32_t seed, int limb_pairs = 3);
 
+/// For each vertex of `mesh`, a vertex at its mirror image across x = 0 (each coordinate
+/// within `tolerance`), or -1 where there is none. On a figure meshed as its own mirror image
+/// (`mirror_symmetric_grid`, no asymmetry, `pose_angle_deg` 0) this is the exact ground-truth
+/// mirror map.
+std::vector<int> mirror_vertices(const SurfaceMesh& mesh, double tolerance);
+
 }  // namespace skelsym::test

@@ -5,7 +5,6 @@
 
 #include <algorithm>
 #include <array>
-#include <cmath>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -106,20 +105,8 @@ namespace {
 
 // How many vertices of `m` have no vertex at their mirror image across x = 0 (within `tol`).
 int vertices_without_mirror(const SurfaceMesh& m, double tol) {
-  std::vector<std::array<double, 3>> sorted(static_cast<std::size_t>(m.num_vertices()));
-  for (int v = 0; v < m.num_vertices(); ++v) sorted[v] = {m.V(v, 0), m.V(v, 1), m.V(v, 2)};
-  std::sort(sorted.begin(), sorted.end());
-  int missing = 0;
-  for (int v = 0; v < m.num_vertices(); ++v) {
-    const std::array<double, 3> image = {-m.V(v, 0), m.V(v, 1), m.V(v, 2)};
-    auto it = std::lower_bound(sorted.begin(), sorted.end(),
-                               std::array<double, 3>{image[0] - tol, -1e300, -1e300});
-    bool found = false;
-    for (; it != sorted.end() && (*it)[0] <= image[0] + tol && !found; ++it)
-      found = std::abs((*it)[1] - image[1]) <= tol && std::abs((*it)[2] - image[2]) <= tol;
-    missing += !found;
-  }
-  return missing;
+  const std::vector<int> mirror = mirror_vertices(m, tol);
+  return static_cast<int>(std::count(mirror.begin(), mirror.end(), -1));
 }
 
 }  // namespace

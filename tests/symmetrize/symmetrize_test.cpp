@@ -3,9 +3,7 @@
 #include <catch2/catch.hpp>
 
 #include <algorithm>
-#include <array>
 #include <cmath>
-#include <map>
 #include <set>
 #include <string>
 #include <vector>
@@ -259,19 +257,8 @@ TEST_CASE("an exactly symmetric figure keeps its shape and gets its exact mirror
       const Figure f = make_figure(o);
       const int n = f.mesh.num_vertices();
       INFO((quadruped ? "quadruped " : "human ") << seed << ", " << n << " vertices");
-      // The exact mirror of each vertex: its image's coordinates, rounded far below an edge.
-      const double scale = 1e7 / f.size;
-      auto key = [scale](double x, double y, double z) {
-        return std::array<long, 3>{std::lround(x * scale), std::lround(y * scale),
-                                   std::lround(z * scale)};
-      };
-      std::map<std::array<long, 3>, int> at;
-      for (int v = 0; v < n; ++v) at[key(f.mesh.V(v, 0), f.mesh.V(v, 1), f.mesh.V(v, 2))] = v;
-      std::vector<int> exact(static_cast<std::size_t>(n), -1);
-      for (int v = 0; v < n; ++v) {
-        const auto it = at.find(key(-f.mesh.V(v, 0), f.mesh.V(v, 1), f.mesh.V(v, 2)));
-        if (it != at.end()) exact[static_cast<std::size_t>(v)] = it->second;
-      }
+      // The exact mirror of each vertex, to far below an edge length.
+      const std::vector<int> exact = mirror_vertices(f.mesh, 1e-9 * f.size);
       REQUIRE(std::count(exact.begin(), exact.end(), -1) == 0);
       const Chain c = run_chain(f.mesh);
       REQUIRE(solved(f, c.backbone));
