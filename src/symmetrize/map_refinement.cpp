@@ -76,20 +76,60 @@ void mesh_graphs(const SurfaceMesh& mesh, Graph& edges_only, Graph& with_diagona
   with_diagonals = make_graph(n, diagonals, mesh.V);
 }
 
-void shortest_paths(const Graph& g, int source, std::vector<double>& d, float* out) {
+// Single-source shortest paths (Dijkstra) with an indexed binary heap: each vertex is in the
+// heap at most once and its key is lowered in place, instead of a queue that collects stale
+// copies. The distances are the same (each is the minimum over the same sums); the search is
+// most of the refinement's time (2 × landmarks of them), and this made it about twice as fast.
+void shortest_paths(const Graph& g, int source, std::vector<double>& d, std::vector<int>& heap,
+                    std::vector<int>& slot, float* out) {
   const int n = static_cast<int>(g.start.size()) - 1;
   d.assign(static_cast<std::size_t>(n), std::numeric_limits<double>::infinity());
-  using Item = std::pair<double, int>;
-  std::priority_queue<Item, std::vector<Item>, std::greater<>> q;
+  slot.assign(static_cast<std::size_t>(n), -1);  // position in `heap`, -1 = not in it
+  heap.clear();
+  auto place = [&](std::size_t i, int v) { heap[i] = v, slot[v] = static_cast<int>(i); };
+  auto sift_up = [&](std::size_t i) {
+    const int v = heap[i];
+    while (i > 0) {
+      const std::size_t parent = (i - 1) / 2;
+      if (!(d[v] < d[heap[parent]])) break;
+      place(i, heap[parent]);
+      i = parent;
+    }
+    place(i, v);
+  };
   d[source] = 0;
-  q.push({0.0, source});
-  while (!q.empty()) {
-    const auto [dv, v] = q.top();
-    q.pop();
-    if (dv > d[v]) continue;
+  heap.push_back(source);
+  slot[source] = 0;
+  while (!heap.empty()) {
+    const int v = heap.front();
+    slot[v] = -2;  // settled
+    const int last = heap.back();
+    heap.pop_back();
+    if (!heap.empty()) {  // sift `last` down from the root
+      std::size_t i = 0;
+      const std::size_t size = heap.size();
+      for (;;) {
+        std::size_t child = 2 * i + 1;
+        if (child >= size) break;
+        if (child + 1 < size && d[heap[child + 1]] < d[heap[child]]) ++child;
+        if (!(d[heap[child]] < d[last])) break;
+        place(i, heap[child]);
+        i = child;
+      }
+      place(i, last);
+    }
+    const double dv = d[v];
     for (int e = g.start[v]; e < g.start[v + 1]; ++e) {
+      const int w = g.to[e];
       const double nd = dv + g.length[e];
-      if (nd < d[g.to[e]]) d[g.to[e]] = nd, q.push({nd, g.to[e]});
+      if (!(nd < d[w])) continue;
+      d[w] = nd;
+      if (slot[w] == -1) {
+        heap.push_back(w);
+        sift_up(heap.size() - 1);
+      } else {
+        sift_up(static_cast<std::size_t>(slot[w]));
+      }
     }
   }
   for (int v = 0; v < n; ++v) out[v] = std::isfinite(d[v]) ? static_cast<float>(d[v]) : kUnreached;
@@ -183,7 +223,8 @@ MapRefinementResult refine_symmetric_map(const SurfaceMesh& mesh, const std::vec
   std::vector<float> from(2 * L * nn);
   detail::parallel_for(2 * L, opt.threads, [&](std::size_t s) {
     std::vector<double> scratch;
-    shortest_paths(graph, landmark[s / 2][s % 2], scratch, from.data() + s * nn);
+    std::vector<int> heap, slot;
+    shortest_paths(graph, landmark[s / 2][s % 2], scratch, heap, slot, from.data() + s * nn);
   });
 
   // 3. Pruning: a pair (a, a') agrees with pair (b, b') when d(a, b) ≈ d(a', b'). The pair

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "skelsym/backbone/backbone.h"
@@ -46,11 +47,12 @@ TEST_CASE("refine_symmetric_map rejects maps that do not fit the mesh", "[symmet
 
 TEST_CASE("TOSCA: the geodesic refinement brings the symmetric map closer to the ground truth",
           "[symmetrize][map-refinement][tosca]") {
-  // Measured 2026-12-22 (docs/symmetrize.md): david1 85.9 → 90.0%, victoria1 84.9 → 86.9%,
-  // cat1 94.1 → 96.1% within 0.05; involution violations 2.7%, 3.8%, 3.1%. The output shape
-  // does not depend on the map's refinement.
-  for (const auto& [shape, gain] : std::vector<std::pair<std::string, double>>{
-           {"david1", 0.03}, {"victoria1", 0.01}, {"cat1", 0.01}}) {
+  // Measured 2026-12-24 with 96 landmark pairs (docs/symmetrize.md): david1 85.9 → 92.2%,
+  // victoria1 84.9 → 87.5%, cat1 94.1 → 95.9% within 0.05; involution violations 2.8%, 3.5%,
+  // 3.1%. david1 is one of the two TOSCA shapes below issue #4's 90% without the refinement;
+  // with it, it must reach that. The output shape does not depend on the map's refinement.
+  for (const auto& [shape, gain, least] : std::vector<std::tuple<std::string, double, double>>{
+           {"david1", 0.05, 0.90}, {"victoria1", 0.02, 0.0}, {"cat1", 0.01, 0.0}}) {
     INFO(shape);
     const std::string base = shared_data("meshes/tosca_5k/" + shape);
     const SurfaceMesh mesh = read_mesh(base + ".off");
@@ -67,6 +69,7 @@ TEST_CASE("TOSCA: the geodesic refinement brings the symmetric map closer to the
                << 100 * r.involution_violation << "%, " << r.map_landmarks_kept << " of " << r.map_landmarks_sampled
                << " landmark pairs kept, " << r.map_refined_vertices << " images changed");
     CHECK(after >= before + gain);
+    CHECK(after >= least);
     CHECK(r.involution_violation <= 0.05);
     CHECK(r.map_landmarks_kept >= r.map_landmarks_sampled / 3);
     CHECK(r.map_landmarks_kept < r.map_landmarks_sampled);  // some disagree: the pruning acts

@@ -21,7 +21,7 @@ namespace skelsym {
 /// (docs/symmetrize.md); they are in units of √(surface area), so they do not depend on scale.
 struct MapRefinementOptions {
   /// Landmark pairs sampled from the map (before pruning).
-  int landmarks = 64;
+  int landmarks = 96;
   /// A landmark pair is dropped while the mean relative disagreement of its distances to the
   /// other pairs' (|d(a, b) − d(a', b')| / (mean + `sigma`)) exceeds this; at most two thirds
   /// are dropped.

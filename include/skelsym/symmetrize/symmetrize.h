@@ -182,9 +182,10 @@ struct SymmetrizeOptions {
   /// Skip the Laplacian averaging (output = M_S, the skinned shape).
   bool skeleton_only = false;
   /// Refine the reported `symmetric_map` by geodesic consistency on the input surface
-  /// (map_refinement.h). Off by default for its cost: 2 × 64 shortest-path searches over the
-  /// mesh (TOSCA 5k: +0.0 to +4.6 points within 0.05, 2026-12-23; CGAL camel 0.19 s beside the
-  /// rest's 0.15 s; docs/symmetrize.md). The output shape does not depend on it. `--refine-map`
+  /// (map_refinement.h). Off by default for its cost: 2 × 96 shortest-path searches over the
+  /// mesh (TOSCA 5k: +0.2 to +6.4 points within 0.05, 12 of 13 shapes at ≥ 90%, 2026-12-24;
+  /// CGAL camel 0.21 s beside the rest's 0.12 s; docs/symmetrize.md). The output shape does
+  /// not depend on it. `--refine-map`
   bool refine_map = false;
   MapRefinementOptions map_refinement;  ///< its `threads` is replaced by `threads`
   /// Above this many vertices `refine_map` is skipped with a warning: on michael1 refined to
