@@ -57,7 +57,9 @@ void write_report_tail(const std::string& path, json& doc, json seconds, const S
                        const std::vector<std::string>& warnings, const std::vector<int>& symmetric_map) {
   for (const auto& [k, v] : info.seconds) seconds[k] = v;
   doc["seconds"] = seconds;
-  doc["warnings"] = warnings;
+  std::vector<std::string> all = info.warnings;
+  all.insert(all.end(), warnings.begin(), warnings.end());
+  doc["warnings"] = all;
   doc["symmetric_map"] = symmetric_map;
   write_file_atomically(path, [&](std::ostream& out) { out << doc.dump(1) << '\n'; }, false);
 }

@@ -40,6 +40,22 @@ expect 0 "skeleton" -- "$skeleton_tool" "$mesh" -o "$work/s.obj" --json "$work/s
 expect 0 "backbone" -- "$backbone_tool" "$mesh" --skeleton "$work/s.json" -o "$work/b.json" -q
 expect 0 "symmetrize with skeleton and backbone" -- "$tool" "$mesh" --skeleton "$work/s.json" --backbone "$work/b.json" -o "$work/out3.obj" -q
 expect 1 "--backbone without --skeleton" -- "$tool" "$mesh" --backbone "$work/b.json" -o "$work/x.off"
+# A skeleton with a loop (two end nodes joined): symmetrized on the shortest paths, and the
+# backbone detection's warning is on stderr and in the report, in both modes.
+python3 - "$work" <<'PY' && passes=$((passes+1)) || fails=$((fails+1))
+import json, os, sys
+d = json.load(open(os.path.join(sys.argv[1], "s.json")))
+ends = d["end_nodes"]
+for k in ("end_nodes", "junctions", "branches", "loops"):
+    d.pop(k, None)
+d["edges"].append(sorted([ends[0], ends[1]]))
+json.dump(d, open(os.path.join(sys.argv[1], "loop.json"), "w"))
+PY
+for m in average copy; do
+  expect 0 "looped skeleton, $m mode" -- "$tool" "$mesh" --skeleton "$work/loop.json" -o "$work/loop.off" --mode "$m" --report "$work/loop.json.r"
+  grep -q "warning: backbone: the skeleton has 1 loop" "$work/err.txt" && passes=$((passes+1)) || { echo "FAIL $m mode: no loop warning on stderr"; fails=$((fails+1)); }
+  python3 -c 'import json, sys; w = json.load(open(sys.argv[1]))["warnings"]; assert any(x.startswith("backbone: the skeleton has 1 loop") for x in w), w' "$work/loop.json.r" && passes=$((passes+1)) || { echo "FAIL $m mode: no loop warning in the report"; fails=$((fails+1)); }
+done
 # a backbone report of another skeleton
 expect 0 "skeleton of another mesh" -- "$skeleton_tool" "$data/meshes/tosca_5k/david0.off" -o "$work/d.obj" --json "$work/d.json" -q
 expect 1 "backbone report does not fit" -- "$tool" "$data/meshes/tosca_5k/david0.off" --skeleton "$work/d.json" --backbone "$work/b.json" -o "$work/x.off"

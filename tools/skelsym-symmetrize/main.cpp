@@ -176,15 +176,29 @@ int main(int argc, char** argv) {
     std::vector<int> backbone;
     std::vector<EndNodePair> pairs;
     bool confident = true, tie_broken = false;
+    // The backbone detection's warnings (a looped skeleton, a narrow margin, unpaired end
+    // nodes) go to stderr and into the report with the symmetrization's own.
+    std::vector<std::string> stage_warnings;
     if (backbone_path.empty()) {
       const BackboneResult b = detect_backbone(skeleton, bopt);
       backbone = b.path, pairs = b.pairs, confident = b.confident, tie_broken = b.tie_broken;
       skeleton = b.skeleton;  // the skeleton the ids refer to
+      for (const auto& w : b.warnings) stage_warnings.push_back("backbone: " + w);
     } else {
       const BackboneReport b = read_backbone_report(backbone_path);
       check_report_fits(b, skeleton, backbone_path);
       backbone = b.backbone_nodes, pairs = b.pairs, confident = b.confident;
     }
+    // A proxy's skeleton can mislead the backbone (a 20k-face proxy's did on the armadillos,
+    // always flagged weak; docs/benchmarks.md): say how to get the full mesh's.
+    if (!confident)
+      stage_warnings.insert(
+          stage_warnings.begin(),
+          std::string("the backbone detection was weak") +
+              (tie_broken ? "; decided by the roots' mirror consistency (docs/backbone.md)" : "") +
+              (proxy_skeleton ? " (on a decimated proxy's skeleton; --proxy-above-faces 0 "
+                                "contracts the full mesh)"
+                              : ""));
     const double backbone_seconds = clock.seconds();
     // What both modes report and print beside their own results.
     auto report_info = [&](double write_seconds) {
@@ -196,16 +210,12 @@ int main(int argc, char** argv) {
       info.mode = mode;
       info.seconds = {{"read", read_seconds}, {"skeleton", skeleton_seconds}, {"backbone", backbone_seconds},
                       {"write", write_seconds}};
+      info.warnings = stage_warnings;
       return info;
     };
     auto print_warnings = [&](const std::vector<std::string>& warnings, const MeshWriteReport& wr) {
-      // A proxy's skeleton can mislead the backbone (a 20k-face proxy's did on the armadillos,
-      // always flagged weak; docs/benchmarks.md): say how to get the full mesh's.
-      if (!confident)
-        std::fprintf(stderr, "skelsym-symmetrize: warning: the backbone detection was weak%s%s\n",
-                     tie_broken ? "; decided by the roots' mirror consistency (docs/backbone.md)" : "",
-                     proxy_skeleton ? " (on a decimated proxy's skeleton; --proxy-above-faces 0 contracts the full mesh)"
-                                    : "");
+      for (const auto& w : stage_warnings)
+        std::fprintf(stderr, "skelsym-symmetrize: warning: %s\n", w.c_str());
       for (const auto& w : warnings)
         std::fprintf(stderr, "skelsym-symmetrize: warning: %s\n", w.c_str());
       for (const auto& w : wr.warnings)

@@ -22,6 +22,9 @@ struct SymmetrizeReportInfo {
   std::uint64_t seed = 0;
   std::string mode = "average";
   std::vector<std::pair<std::string, double>> seconds;  ///< extra stage timings
+  /// Warnings of the stages run before (the backbone detection's), listed before the
+  /// symmetrization's own in the report's `warnings`.
+  std::vector<std::string> warnings;
 };
 
 /// Writes the report as JSON, atomically; with `extrinsic`, also its `"extrinsic"` section
