@@ -124,7 +124,12 @@ TEST_CASE("TOSCA: the symmetric map against ground-truth mirror pairs", "[symmet
                                                    {"wolf1", 0.9},
                                                    {"wolf0", 0.9},
                                                    {"david1", 0.83},
-                                                   {"victoria1", 0.83}}) {
+                                                   {"victoria1", 0.83},
+                                                   // The non-isometric subset (900 pairs each;
+                                                   // 2026-12-24: 99.0%, 97.2%, 70.8%).
+                                                   {"8_man_01", 0.9},
+                                                   {"8_woman_01", 0.9},
+                                                   {"8_gorilla_01", 0.68}}) {
     double violation = 0;
     const SymmetryMapScore s = tosca_score(shape, &violation);
     WARN(shape << ": " << 100 * s.fraction_within << "% within 0.05, mean " << s.mean_error << ", involution violation "
@@ -205,12 +210,35 @@ TEST_CASE("TOSCA: --plausible-map reports no far partners, and a better map",
 }
 
 TEST_CASE("TOSCA evaluation, all shapes (report)", "[.tosca-eval]") {
-  for (const char* shape : {"david0", "david1", "michael0", "victoria0", "victoria1", "cat0", "cat1", "dog0",
-                            "centaur0", "horse0", "horse5", "wolf0", "wolf1"}) {
-    double violation = 0;
-    const SymmetryMapScore s = tosca_score(shape, &violation);
-    std::printf("| %s | %.1f%% | %.4f | %.4f | %.1f%% |\n", shape, 100 * s.fraction_within, s.mean_error,
-                s.median_error, 100 * violation);
+  // Every shape of ../shared/data/meshes/tosca_* with a ground truth: the 16 of tosca_5k (their
+  // .vts pairs), the wolves again with the dense wolf.sym, and tosca_full's three (every 10th
+  // pair of their .sym); by default and with the geodesic map refinement. A table for
+  // docs/benchmarks.md.
+  std::vector<std::pair<std::string, ToscaChain>> shapes;
+  for (const char* shape :
+       {"david0", "david1", "michael0", "victoria0", "victoria1", "cat0", "cat1", "dog0",
+        "centaur0", "horse0", "horse5", "wolf0", "wolf1", "8_man_01", "8_woman_01", "8_gorilla_01"})
+    shapes.emplace_back(std::string("tosca_5k ") + shape, ToscaChain(shape));
+  for (const char* wolf : {"wolf0", "wolf1"})
+    shapes.emplace_back(
+        std::string("tosca_5k ") + wolf + ", wolf.sym (every 10th vertex)",
+        ToscaChain(std::string("meshes/tosca_5k/") + wolf + ".off", "meshes/tosca_full/wolf.sym"));
+  for (const auto& [mesh, sym] : std::vector<std::pair<std::string, std::string>>{
+           {"cat0", "cat"}, {"cat1", "cat"}, {"michael1", "michael"}})
+    shapes.emplace_back("tosca_full " + mesh, ToscaChain("meshes/tosca_full/" + mesh + ".off",
+                                                         "meshes/tosca_full/" + sym + ".sym"));
+  SymmetrizeOptions refined;
+  refined.refine_map = true;
+  std::printf(
+      "| shape | pairs | default | violation | --refine-map | violation "
+      "|\n|---|---|---|---|---|---|\n");
+  for (const auto& [name, chain] : shapes) {
+    double v0 = 0, v1 = 0;
+    const SymmetryMapScore s0 = chain.score(&v0), s1 = chain.score(&v1, refined);
+    std::printf("| %s | %d | %.1f%% | %.1f%% | %.1f%% | %.1f%% |\n", name.c_str(),
+                s0.pairs_evaluated, 100 * s0.fraction_within, 100 * v0, 100 * s1.fraction_within,
+                100 * v1);
+    std::fflush(stdout);
   }
 }
 
