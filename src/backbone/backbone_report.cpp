@@ -106,6 +106,7 @@ BackboneReport read_backbone_report(const std::string& path) {
     r.self_nodes = doc.value("self_nodes", std::vector<int>{});
     r.score = doc.at("score").get<double>();
     r.confident = doc.value("confident", true);
+    r.warnings = doc.value("warnings", std::vector<std::string>{});
     return r;
   } catch (const Error&) {
     throw;

@@ -5,7 +5,6 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
-#include <queue>
 
 #include <Eigen/Geometry>
 #include <string>
@@ -78,8 +77,11 @@ void mesh_graphs(const SurfaceMesh& mesh, Graph& edges_only, Graph& with_diagona
 
 // Single-source shortest paths (Dijkstra) with an indexed binary heap: each vertex is in the
 // heap at most once and its key is lowered in place, instead of a queue that collects stale
-// copies. The distances are the same (each is the minimum over the same sums); the search is
-// most of the refinement's time (2 × landmarks of them), and this made it about twice as fast.
+// copies. The distances are the same (each is the minimum over the same sums). The searches
+// are most of the refinement's time (2 × landmarks of them; camel: 0.12 of 0.21 s); this
+// heap made the whole refinement 6% faster. Reading keys stored in the heap (a 4-ary heap)
+// gained 1–3% more and a breadth-first vertex order lost 6%: the cost is the random reads of
+// the distances, not the heap.
 void shortest_paths(const Graph& g, int source, std::vector<double>& d, std::vector<int>& heap,
                     std::vector<int>& slot, float* out) {
   const int n = static_cast<int>(g.start.size()) - 1;

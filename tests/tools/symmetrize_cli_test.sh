@@ -56,6 +56,10 @@ for m in average copy; do
   grep -q "warning: backbone: the skeleton has 1 loop" "$work/err.txt" && passes=$((passes+1)) || { echo "FAIL $m mode: no loop warning on stderr"; fails=$((fails+1)); }
   python3 -c 'import json, sys; w = json.load(open(sys.argv[1]))["warnings"]; assert any(x.startswith("backbone: the skeleton has 1 loop") for x in w), w' "$work/loop.json.r" && passes=$((passes+1)) || { echo "FAIL $m mode: no loop warning in the report"; fails=$((fails+1)); }
 done
+# The same warning when the backbone comes from skelsym-backbone's report.
+expect 0 "backbone of the looped skeleton" -- "$backbone_tool" "$mesh" --skeleton "$work/loop.json" -o "$work/loopb.json" -q
+expect 0 "looped skeleton, backbone given" -- "$tool" "$mesh" --skeleton "$work/loop.json" --backbone "$work/loopb.json" -o "$work/loop.off"
+grep -q "warning: backbone: the skeleton has 1 loop" "$work/err.txt" && passes=$((passes+1)) || { echo "FAIL backbone given: no loop warning on stderr"; fails=$((fails+1)); }
 # a backbone report of another skeleton
 expect 0 "skeleton of another mesh" -- "$skeleton_tool" "$data/meshes/tosca_5k/david0.off" -o "$work/d.obj" --json "$work/d.json" -q
 expect 1 "backbone report does not fit" -- "$tool" "$data/meshes/tosca_5k/david0.off" --skeleton "$work/d.json" --backbone "$work/b.json" -o "$work/x.off"

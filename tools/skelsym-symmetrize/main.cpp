@@ -177,7 +177,8 @@ int main(int argc, char** argv) {
     std::vector<EndNodePair> pairs;
     bool confident = true, tie_broken = false;
     // The backbone detection's warnings (a looped skeleton, a narrow margin, unpaired end
-    // nodes) go to stderr and into the report with the symmetrization's own.
+    // nodes), detected here or read from its report, go to stderr and into the report with
+    // the symmetrization's own.
     std::vector<std::string> stage_warnings;
     if (backbone_path.empty()) {
       const BackboneResult b = detect_backbone(skeleton, bopt);
@@ -188,6 +189,7 @@ int main(int argc, char** argv) {
       const BackboneReport b = read_backbone_report(backbone_path);
       check_report_fits(b, skeleton, backbone_path);
       backbone = b.backbone_nodes, pairs = b.pairs, confident = b.confident;
+      for (const auto& w : b.warnings) stage_warnings.push_back("backbone: " + w);
     }
     // A proxy's skeleton can mislead the backbone (a 20k-face proxy's did on the armadillos,
     // always flagged weak; docs/benchmarks.md): say how to get the full mesh's.

@@ -34,6 +34,7 @@ struct BackboneReport {
   std::vector<int> self_nodes;
   double score = 0.0;
   bool confident = true;
+  std::vector<std::string> warnings;  ///< the detection's (empty when the report has none)
 };
 
 /// \throw IoError for a missing or malformed file; InvalidInput for inconsistent content.
