@@ -374,7 +374,7 @@ SkeletonMirror::Local SkeletonMirror::local(const Vec3& x, int bone) const {
   const double best_f = bp.fraction;
   const int n0 = b.nodes[best], n1 = b.nodes[std::min<std::size_t>(best + 1, b.nodes.size() - 1)];
   const int probe = bone_probe_node(b);
-  const NodeRole role = c.role[probe];
+  const NodeRole role = centre(probe) ? NodeRole::Centre : c.role[probe];
   if (role == NodeRole::Unused) return L;
   if (role == NodeRole::Centre) {
     const Vec3 o = (1 - best_f) * pos(g, n0) + best_f * pos(g, n1);
@@ -505,7 +505,7 @@ bool SkeletonMirror::reflect_across_body(const Vec3& x, int bone, Vec3& image, E
   const SkeletonCorrespondence& c = *c_;
   const Bone& b = bones_->bones.at(static_cast<std::size_t>(bone));
   const int probe = bone_probe_node(b);
-  if (c.role[probe] != NodeRole::Centre) return false;
+  if (!centre(probe)) return false;
   const BonePoint bp = closest_on_bone(g, b, x);
   const int n = b.nodes[static_cast<std::size_t>(bp.segment)];
   const double sv = node_backbone_s_[n];
@@ -546,14 +546,85 @@ bool SkeletonMirror::reflect_limb_root(const Vec3& x, int bone, double max_ratio
                              linear);  // a centre node
 }
 
+bool SkeletonMirror::centre(int node) const {
+  return c_->role[static_cast<std::size_t>(node)] == NodeRole::Centre ||
+         (static_cast<std::size_t>(node) < adopted_.size() &&
+          adopted_[static_cast<std::size_t>(node)]);
+}
+
+int SkeletonMirror::adopt_central_branches(const MatX3d& V, const std::vector<int>& vertex_bone,
+                                           double max_ratio) {
+  const SkeletonGraph& g = *g_;
+  const SkeletonCorrespondence& c = *c_;
+  const int N = g.num_nodes();
+  adopted_.assign(static_cast<std::size_t>(N), 0);
+  if (!(max_ratio > 0) || static_cast<std::size_t>(V.rows()) != vertex_bone.size()) return 0;
+  // Each unused node's way to the backbone (breadth first from it), and its branch: the node
+  // next to the backbone on that way. A branch is all of it unused (a pair's chains are not).
+  std::vector<std::vector<int>> adj(static_cast<std::size_t>(N));
+  for (const auto& e : g.edges) adj[e[0]].push_back(e[1]), adj[e[1]].push_back(e[0]);
+  std::vector<int> toward(static_cast<std::size_t>(N), -1), order;
+  std::vector<char> seen(static_cast<std::size_t>(N), 0);
+  for (const int v : c.backbone) seen[v] = 1, order.push_back(v);
+  for (std::size_t i = 0; i < order.size(); ++i)
+    for (const int w : adj[order[i]])
+      if (!seen[w] && c.role[w] == NodeRole::Unused)
+        seen[w] = 1, toward[w] = order[i], order.push_back(w);
+  std::vector<int> branch(static_cast<std::size_t>(N), -1);  // first node off the backbone
+  for (const int v : order)
+    if (toward[v] >= 0) branch[v] = c.role[toward[v]] == NodeRole::Centre ? v : branch[toward[v]];
+  std::vector<std::vector<int>> members(static_cast<std::size_t>(N));
+  for (int v = 0; v < static_cast<int>(V.rows()); ++v) {
+    const int b = vertex_bone[static_cast<std::size_t>(v)];
+    if (b < 0) continue;
+    const int probe = bone_probe_node(bones_->bones[static_cast<std::size_t>(b)]);
+    if (c.role[probe] == NodeRole::Unused && branch[probe] >= 0)
+      members[branch[probe]].push_back(v);
+  }
+  int adopted = 0;
+  for (int first = 0; first < N; ++first) {
+    const std::vector<int>& M = members[static_cast<std::size_t>(first)];
+    if (branch[first] != first || M.size() < 10) continue;
+    const int root = toward[first];
+    if (node_normal_[root].norm() < 1e-12) continue;
+    std::vector<int> nodes;
+    for (int v = 0; v < N; ++v)
+      if (branch[v] == first) nodes.push_back(v);
+    const detail::PointTree tree(V, M);
+    std::vector<double> miss, spread;
+    for (const int v : M) {
+      const Vec3 x = V.row(v).transpose();
+      Vec3 image;
+      reflect_across_node(root, x, image, nullptr);
+      miss.push_back((V.row(tree.nearest(image)).transpose() - image).norm());
+      double d = (x - pos(g, root)).norm();
+      for (const int n : nodes) d = std::min(d, (x - pos(g, n)).norm());
+      spread.push_back(d);
+    }
+    const double radius =
+        std::accumulate(spread.begin(), spread.end(), 0.0) / static_cast<double>(spread.size());
+    const double fit = trimmed_mean(miss);
+    if (!(radius > 0) || fit > max_ratio * radius) continue;
+    const Vec3 w = node_normal_[root].normalized();
+    for (const int v : nodes) {
+      adopted_[static_cast<std::size_t>(v)] = 1;
+      node_normal_[v] = node_normal_[root];
+      node_offset_[v] = node_offset_[root] + w.dot(pos(g, root) - pos(g, v));  // the same plane
+      node_backbone_s_[v] = node_backbone_s_[root];
+      node_tangent_[v] = node_tangent_[root];
+    }
+    ++adopted;
+  }
+  return adopted;
+}
+
 bool SkeletonMirror::may_pair(int bone, int other_bone) const {
   const SideChain own = side_chain(*c_, *bones_, bone),
                   other = side_chain(*c_, *bones_, other_bone);
   if (own.chain < 0) return false;
   if (other.chain < 0)
     return other_bone >= 0 &&
-           c_->role[bone_probe_node(bones_->bones[static_cast<std::size_t>(other_bone)])] ==
-               NodeRole::Centre;
+           centre(bone_probe_node(bones_->bones[static_cast<std::size_t>(other_bone)]));
   return other.chain == own.chain && other.role != own.role;
 }
 
@@ -759,7 +830,7 @@ int SkeletonMirror::refine_end_planes(const MatX3d& V, const std::vector<int>& v
       const int b = vertex_bone[static_cast<std::size_t>(v)];
       if (b < 0) continue;
       const Bone& bone = bones_->bones[static_cast<std::size_t>(b)];
-      if (c.role[bone_probe_node(bone)] != NodeRole::Centre) continue;
+      if (!centre(bone_probe_node(bone))) continue;
       const BonePoint bp = closest_on_bone(g, bone, V.row(v).transpose());
       if (!beyond(bone.nodes[static_cast<std::size_t>(bp.segment)], margin)) continue;
       ids.push_back(v);
@@ -851,8 +922,7 @@ int SkeletonMirror::refine_end_planes(const MatX3d& V, const std::vector<int>& v
     // Nodes beyond the end's vertices take the new plane; those between them and the join
     // blend it with their own, so that the neck does not fold where the two meet.
     for (int n = 0; n < nn; ++n) {
-      if (c.role[n] != NodeRole::Centre || !beyond(n, 0.0) || node_normal_[n].norm() < 1e-12)
-        continue;
+      if (!centre(n) || !beyond(n, 0.0) || node_normal_[n].norm() < 1e-12) continue;
       const double depth = std::abs(node_backbone_s_[n] - s_join);
       const double f = margin > 0 ? std::min(1.0, depth / margin) : 1.0;
       const double sign =
@@ -880,7 +950,7 @@ void SkeletonMirror::refine_centre_planes(const MatX3d& V, const std::vector<int
     if (b < 0) continue;
     const Bone& bone = bones_->bones[static_cast<std::size_t>(b)];
     const int probe = bone_probe_node(bone);
-    if (c.role[probe] != NodeRole::Centre) continue;
+    if (!centre(probe)) continue;
     const BonePoint bp = closest_on_bone(g, bone, V.row(v).transpose());
     const int node = bone.nodes[static_cast<std::size_t>(bp.segment)];
     if (node_backbone_s_[node] < 0 || node_normal_[node].norm() < 1e-12) continue;

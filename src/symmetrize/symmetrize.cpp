@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cassert>
 #include <cmath>
+#include <cstdlib>
 #include <future>
 #include <limits>
 #include <memory>
@@ -683,11 +684,13 @@ static SymmetrizeResult symmetrize_with(const SurfaceMesh& mesh, const SkeletonG
       opt.pairing_rounds < 1 || opt.wide_pairing_rounds < 0 || opt.augmenting_path_pairs < 0 ||
       opt.chain_shift_steps < 0 || !(opt.chain_shift_max >= 0 && opt.chain_shift_max < 0.5) ||
       opt.chain_end_rounds < 0 || !(opt.chain_end_ratio >= 0 && opt.chain_end_ratio < 1) ||
-      !(opt.chain_end_min_gain >= 0 && opt.chain_end_min_gain < 1))
+      !(opt.chain_end_min_gain >= 0 && opt.chain_end_min_gain < 1) ||
+      !(opt.central_branch_ratio >= 0 && std::isfinite(opt.central_branch_ratio)))
     throw InvalidInput(
         "symmetrize: neighbours, thickness_bins and pairing_rounds must be >= 1, bone_tolerance, "
         "wide_pairing_rounds, augmenting_path_pairs, chain_shift_steps and chain_end_rounds >= 0, "
-        "chain_shift_max in [0, 0.5), chain_end_ratio and chain_end_min_gain in [0, 1)");
+        "chain_shift_max in [0, 0.5), chain_end_ratio and chain_end_min_gain in [0, 1), "
+        "central_branch_ratio finite and >= 0");
   if (opt.remove_unused) {
     // Remove first, then average the trimmed shape (ids from here on are the trimmed ones).
     Stopwatch unused_clock;
@@ -933,6 +936,20 @@ static SymmetrizeResult symmetrize_with(const SurfaceMesh& mesh, const SkeletonG
     chains_done.get();
   else
     chain_fits();
+  // Unused branches on the mirror plane (a snout beside the backbone's end in the head) get
+  // the plane where they join, and the planes are fitted again with their vertices: left
+  // without a mirror, tosca_full cat1's head scored 83.1% (94.8% so), and fitted with the old
+  // planes only, 84.4%.
+  r.central_branches = mirror.adopt_central_branches(VS, w.heaviest, opt.central_branch_ratio);
+  if (r.central_branches > 0) {
+    if (opt.centre_plane_rounds > 0)
+      mirror.refine_centre_planes(VS, w.heaviest, opt.centre_plane_bins, opt.centre_plane_rounds,
+                                  opt.centre_plane_max_turn_deg, opt.centre_plane_root_fraction,
+                                  opt.centre_plane_max_vertices, opt.threads);
+    if (opt.end_plane_steps > 1)
+      mirror.refine_end_planes(VS, w.heaviest, opt.end_plane_steps, opt.end_plane_min_gain,
+                               opt.end_plane_near_best, opt.centre_plane_max_vertices, opt.threads);
+  }
   const MatX3d NS = vertex_normals(VS, F);
   MatX3d VR(nv, 3), NR(nv, 3);
   std::vector<char> has_mirror(nv, 0);

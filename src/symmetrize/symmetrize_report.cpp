@@ -114,6 +114,7 @@ void write_symmetrize_report(const std::string& path, const SymmetrizeResult& r,
   doc["untangled_faces"] = r.untangled_faces;
   doc["involution_violation"] = r.involution_violation;
   doc["implausible_partners"] = r.implausible_partners;
+  doc["central_branches"] = r.central_branches;
   if (options.refine_map)
     doc["map_refinement"] = {{"landmarks_sampled", r.map_landmarks_sampled},
                              {"landmarks_kept", r.map_landmarks_kept},
@@ -131,6 +132,7 @@ void write_symmetrize_report(const std::string& path, const SymmetrizeResult& r,
                     {"end_plane_min_gain", options.end_plane_min_gain},
                     {"end_plane_near_best", options.end_plane_near_best},
                     {"body_plane_beyond_joins", options.body_plane_beyond_joins},
+                    {"central_branch_ratio", options.central_branch_ratio},
                     {"body_plane_limb_root", options.body_plane_limb_root},
                     {"chain_end_ratio", options.chain_end_ratio},
                     {"chain_end_rounds", options.chain_end_rounds},

@@ -46,9 +46,12 @@ struct ToscaChain {
     backbone = detect_backbone(extract_skeleton(mesh).skeleton, BackboneOptions::recommended());
   }
 
+  SymmetrizeResult run(const SymmetrizeOptions& options = {}) const {
+    return symmetrize(mesh, backbone.skeleton, backbone.path, backbone.pairs, options);
+  }
+
   SymmetryMapScore score(double* violation, const SymmetrizeOptions& options = {}) const {
-    const SymmetrizeResult r =
-        symmetrize(mesh, backbone.skeleton, backbone.path, backbone.pairs, options);
+    const SymmetrizeResult r = run(options);
     *violation = r.involution_violation;
     return score_symmetric_map(r.mesh, r.symmetric_map, ground_truth);
   }
@@ -279,6 +282,35 @@ TEST_CASE("KIDS: the symmetric map is a near-involution that agrees with the gro
   CHECK(s.fraction_within >= sw.fraction_within - 0.01);
 }
 
+TEST_CASE(
+    "TOSCA: a branch on the mirror plane that the backbone does not run through is mirrored as "
+    "centre",
+    "[symmetrize][tosca][slow]") {
+  // The wolves' snouts and tosca_full cat1's head end in a second end node beside the
+  // backbone's: no pair claims that branch, and it had no mirror (its vertices were paired with
+  // themselves). Measured 2026-12-24 (within 0.05, every 10th pair of the dense ground truth):
+  // wolf0 89.2 → 97.2%, wolf1 89.0 → 94.9%, cat1 83.1 → 94.8%.
+  for (const auto& [mesh, sym] : std::vector<std::pair<std::string, std::string>>{
+           {"tosca_5k/wolf0", "wolf"}, {"tosca_5k/wolf1", "wolf"}, {"tosca_full/cat1", "cat"}}) {
+    INFO(mesh);
+    const ToscaChain chain("meshes/" + mesh + ".off", "meshes/tosca_full/" + sym + ".sym");
+    SymmetrizeOptions without;
+    without.central_branch_ratio = 0;
+    const SymmetrizeResult r = chain.run(), r0 = chain.run(without);
+    const double s =
+        score_symmetric_map(r.mesh, r.symmetric_map, chain.ground_truth).fraction_within;
+    const double s0 =
+        score_symmetric_map(r0.mesh, r0.symmetric_map, chain.ground_truth).fraction_within;
+    WARN(mesh << ": " << r.central_branches << " central branch(es), " << 100 * s0 << "% -> "
+              << 100 * s << "% within 0.05, violation " << 100 * r.involution_violation << "%");
+    CHECK(r.central_branches >= 1);
+    CHECK(r0.central_branches == 0);
+    CHECK(s >= 0.93);
+    CHECK(s >= s0 + 0.05);
+    CHECK(r.involution_violation <= 0.05);
+  }
+}
+
 TEST_CASE("TOSCA michael1: hands get a rigid refinement onto their partner",
           "[symmetrize][tosca][real][slow]") {
   // A chain's one twist cannot follow a wrist turned on its own, and michael1's hands (a
@@ -298,6 +330,10 @@ TEST_CASE("TOSCA michael1: hands get a rigid refinement onto their partner",
                               << 100 * s.fraction_within << "%");
   CHECK(violation < 0.85 * violation_without);
   CHECK(s.fraction_within >= s0.fraction_within);
+  // Its one unused branch runs off the chest to one side (reflected across the plane where it
+  // joins, it lands 0.37 × its spread from itself): not a centre part. Mirrored as one, the
+  // torso's plane fitted with it cost 1.2 points.
+  CHECK(michael1.run().central_branches == 0);
 }
 
 TEST_CASE("TOSCA: shapes whose limbs are equal stay as symmetric as they were",
