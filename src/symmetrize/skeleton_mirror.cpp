@@ -941,7 +941,6 @@ void SkeletonMirror::refine_centre_planes(const MatX3d& V, const std::vector<int
                                           const std::vector<char>* needed_nodes) {
   if (bins < 1 || rounds < 1 || !(backbone_length_ > 0)) return;
   const SkeletonGraph& g = *g_;
-  const SkeletonCorrespondence& c = *c_;
   // Centre vertices: their point on the bone, the node there and its backbone bin.
   std::vector<std::vector<PlaneMember>> members(static_cast<std::size_t>(bins));
   std::vector<int> ids;
