@@ -559,8 +559,9 @@ int SkeletonMirror::adopt_central_branches(const MatX3d& V, const std::vector<in
   const int N = g.num_nodes();
   adopted_.assign(static_cast<std::size_t>(N), 0);
   if (!(max_ratio > 0) || static_cast<std::size_t>(V.rows()) != vertex_bone.size()) return 0;
-  // Each unused node's way to the backbone (breadth first from it), and its branch: the node
-  // next to the backbone on that way. A branch is all of it unused (a pair's chains are not).
+  // Each unused node's way to the backbone (breadth first from the backbone through unused
+  // nodes), and its branch: the node next to the backbone on that way. So a branch is unused
+  // all along (a pair's chains are not).
   std::vector<std::vector<int>> adj(static_cast<std::size_t>(N));
   for (const auto& e : g.edges) adj[e[0]].push_back(e[1]), adj[e[1]].push_back(e[0]);
   std::vector<int> toward(static_cast<std::size_t>(N), -1), order;

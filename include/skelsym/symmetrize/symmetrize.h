@@ -154,9 +154,9 @@ struct SymmetrizeOptions {
   /// this × their mean distance from the branch of their own surface; the torso's and ends'
   /// planes are then fitted again with it (`SkeletonMirror::adopt_central_branches`). 0 = never:
   /// such a branch keeps no mirror, and its vertices were paired with themselves. Measured
-  /// (2026-12-24): snouts and heads of TOSCA wolf0, wolf1, horse0, tosca_full cat1, CGAL elk
-  /// and libigl cow 0.07–0.23; branches off to one side 0.37 (tosca_full michael1's chest)
-  /// to 1.9 (CGAL elephant). TOSCA-full cat1 83.1 → 94.8% within 0.05 (docs/symmetrize.md).
+  /// (2026-12-24): snouts and heads of TOSCA wolf0, wolf1, horse0, tosca_full cat1, CGAL elk,
+  /// hsis cow and libigl horse_quad 0.07–0.23; branches off to one side 0.37 (tosca_full michael1's
+  /// chest) to 1.9 (CGAL elephant). TOSCA-full cat1 83.1 → 94.8% within 0.05 (docs/symmetrize.md).
   double central_branch_ratio = 0.3;
   /// A vertex skinned to a limb chain within this fraction of the chain's arc length from
   /// the backbone (shoulders, hips) is also reflected across the torso's plane where the limb
