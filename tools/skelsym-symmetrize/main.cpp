@@ -83,6 +83,12 @@ int main(int argc, char** argv) {
   sg->add_flag("!--keep-unused", opt.remove_unused,
                "keep unused segments (a lateral part with no partner, an extra branch on one limb) instead "
                "of removing them with their surface");
+  sg->add_option("--central-branch-ratio", opt.central_branch_ratio,
+                 "mirror an unpaired branch off the backbone (a snout beside the head's end) as a "
+                 "centre part when its reflection lands within this x its spread of itself "
+                 "(0 = never; docs/symmetrize.md)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
   sg->add_flag("--skeleton-only", opt.skeleton_only, "skinning only, no Laplacian averaging");
   sg->add_flag(
       "--refine-map", opt.refine_map,
@@ -130,6 +136,8 @@ int main(int argc, char** argv) {
     if (copy && (extrinsic || steps > 0)) throw InvalidInput("--extrinsic and --steps are for average mode");
     if (copy && opt.refine_map) throw InvalidInput("--refine-map is for average mode");
     if (copy && opt.plausible_map) throw InvalidInput("--plausible-map is for average mode");
+    if (copy && app.count("--central-branch-ratio") > 0)
+      throw InvalidInput("--central-branch-ratio is for average mode");
     if (!(eopt.rounds >= 1)) throw InvalidInput("--extrinsic-rounds must be at least 1");
     // OUT.stepK.EXT for K = 1..steps (zero-padded to a common width).
     auto step_path = [&](int k) {
