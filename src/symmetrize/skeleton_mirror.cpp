@@ -4,6 +4,7 @@
 #include <cmath>
 #include <functional>
 #include <limits>
+#include <memory>
 #include <mutex>
 #include <numeric>
 #include <utility>
@@ -552,13 +553,20 @@ bool SkeletonMirror::centre(int node) const {
           adopted_[static_cast<std::size_t>(node)]);
 }
 
-int SkeletonMirror::adopt_central_branches(const MatX3d& V, const std::vector<int>& vertex_bone,
-                                           double max_ratio) {
+bool SkeletonMirror::fits_plane(int node) const {
+  return c_->role[static_cast<std::size_t>(node)] == NodeRole::Centre ||
+         (static_cast<std::size_t>(node) < adopted_.size() &&
+          adopted_[static_cast<std::size_t>(node)] == 1);
+}
+
+SkeletonMirror::AdoptedBranches SkeletonMirror::adopt_unused_branches(
+    const MatX3d& V, const std::vector<int>& vertex_bone, double max_ratio) {
   const SkeletonGraph& g = *g_;
   const SkeletonCorrespondence& c = *c_;
   const int N = g.num_nodes();
   adopted_.assign(static_cast<std::size_t>(N), 0);
-  if (!(max_ratio > 0) || static_cast<std::size_t>(V.rows()) != vertex_bone.size()) return 0;
+  AdoptedBranches out;
+  if (!(max_ratio > 0) || static_cast<std::size_t>(V.rows()) != vertex_bone.size()) return out;
   // Each unused node's way to the backbone (breadth first from the backbone through unused
   // nodes), and its branch: the node next to the backbone on that way. So a branch is unused
   // all along (a pair's chains are not).
@@ -582,7 +590,7 @@ int SkeletonMirror::adopt_central_branches(const MatX3d& V, const std::vector<in
     if (c.role[probe] == NodeRole::Unused && branch[probe] >= 0)
       members[branch[probe]].push_back(v);
   }
-  int adopted = 0;
+  std::unique_ptr<detail::PointTree> surface;  // all vertices, built when first needed
   for (int first = 0; first < N; ++first) {
     const std::vector<int>& M = members[static_cast<std::size_t>(first)];
     if (branch[first] != first || M.size() < 10) continue;
@@ -605,18 +613,29 @@ int SkeletonMirror::adopt_central_branches(const MatX3d& V, const std::vector<in
     const double radius =
         std::accumulate(spread.begin(), spread.end(), 0.0) / static_cast<double>(spread.size());
     const double fit = trimmed_mean(miss);
-    if (!(radius > 0) || fit > max_ratio * radius) continue;
+    if (!(radius > 0)) continue;
+    const bool central = fit <= max_ratio * radius;
+    if (!central) {
+      if (!surface) surface = std::make_unique<detail::PointTree>(V);
+      std::vector<double> gap;
+      for (const int v : M) {
+        Vec3 image;
+        reflect_across_node(root, V.row(v).transpose(), image, nullptr);
+        gap.push_back((V.row(surface->nearest(image)).transpose() - image).norm());
+      }
+      if (trimmed_mean(gap) > radius) continue;
+    }
     const Vec3 w = node_normal_[root].normalized();
     for (const int v : nodes) {
-      adopted_[static_cast<std::size_t>(v)] = 1;
+      adopted_[static_cast<std::size_t>(v)] = central ? 1 : 2;
       node_normal_[v] = node_normal_[root];
       node_offset_[v] = node_offset_[root] + w.dot(pos(g, root) - pos(g, v));  // the same plane
       node_backbone_s_[v] = node_backbone_s_[root];
       node_tangent_[v] = node_tangent_[root];
     }
-    ++adopted;
+    ++(central ? out.central : out.mirrored);
   }
-  return adopted;
+  return out;
 }
 
 bool SkeletonMirror::may_pair(int bone, int other_bone) const {
@@ -831,7 +850,7 @@ int SkeletonMirror::refine_end_planes(const MatX3d& V, const std::vector<int>& v
       const int b = vertex_bone[static_cast<std::size_t>(v)];
       if (b < 0) continue;
       const Bone& bone = bones_->bones[static_cast<std::size_t>(b)];
-      if (!centre(bone_probe_node(bone))) continue;
+      if (!fits_plane(bone_probe_node(bone))) continue;
       const BonePoint bp = closest_on_bone(g, bone, V.row(v).transpose());
       if (!beyond(bone.nodes[static_cast<std::size_t>(bp.segment)], margin)) continue;
       ids.push_back(v);
@@ -950,7 +969,7 @@ void SkeletonMirror::refine_centre_planes(const MatX3d& V, const std::vector<int
     if (b < 0) continue;
     const Bone& bone = bones_->bones[static_cast<std::size_t>(b)];
     const int probe = bone_probe_node(bone);
-    if (!centre(probe)) continue;
+    if (!fits_plane(probe)) continue;
     const BonePoint bp = closest_on_bone(g, bone, V.row(v).transpose());
     const int node = bone.nodes[static_cast<std::size_t>(bp.segment)];
     if (node_backbone_s_[node] < 0 || node_normal_[node].norm() < 1e-12) continue;

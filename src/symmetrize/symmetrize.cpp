@@ -935,11 +935,15 @@ static SymmetrizeResult symmetrize_with(const SurfaceMesh& mesh, const SkeletonG
     chains_done.get();
   else
     chain_fits();
-  // Unused branches on the mirror plane (a snout beside the backbone's end in the head) get
-  // the plane where they join, and the planes are fitted again with their vertices: left
-  // without a mirror, tosca_full cat1's head scored 83.1% (94.8% so), and fitted with the old
-  // planes only, 84.4%.
-  r.central_branches = mirror.adopt_central_branches(VS, w.heaviest, opt.central_branch_ratio);
+  // Unused branches off the backbone get the plane where they join; those on the mirror plane
+  // (a snout beside the backbone's end in the head) also fit the planes, which are fitted
+  // again with them. Left without a mirror, tosca_full cat1's head scored 83.1% (94.8% so;
+  // 84.4% without fitting the planes again); michael1's branch off the chest to one side,
+  // mirrored only, 81.3 → 83.8% (80.1% when it fitted the planes too).
+  const SkeletonMirror::AdoptedBranches adopted =
+      mirror.adopt_unused_branches(VS, w.heaviest, opt.central_branch_ratio);
+  r.central_branches = adopted.central;
+  r.mirrored_branches = adopted.mirrored;
   if (r.central_branches > 0) {
     if (opt.centre_plane_rounds > 0)
       mirror.refine_centre_planes(VS, w.heaviest, opt.centre_plane_bins, opt.centre_plane_rounds,

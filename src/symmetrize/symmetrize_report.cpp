@@ -115,6 +115,7 @@ void write_symmetrize_report(const std::string& path, const SymmetrizeResult& r,
   doc["involution_violation"] = r.involution_violation;
   doc["implausible_partners"] = r.implausible_partners;
   doc["central_branches"] = r.central_branches;
+  doc["mirrored_branches"] = r.mirrored_branches;
   if (options.refine_map)
     doc["map_refinement"] = {{"landmarks_sampled", r.map_landmarks_sampled},
                              {"landmarks_kept", r.map_landmarks_kept},

@@ -331,9 +331,18 @@ TEST_CASE("TOSCA michael1: hands get a rigid refinement onto their partner",
   CHECK(violation < 0.85 * violation_without);
   CHECK(s.fraction_within >= s0.fraction_within);
   // Its one unused branch runs off the chest to one side (reflected across the plane where it
-  // joins, it lands 0.37 × its spread from itself): not a centre part. Mirrored as one, the
-  // torso's plane fitted with it cost 1.2 points.
-  CHECK(michael1.run().central_branches == 0);
+  // joins, it lands 0.37 × its spread from itself, but on the chest): mirrored, not a centre
+  // part. Fitting the torso's plane with it cost 1.2 points; mirrored only, it gains 2.5
+  // (81.3 → 83.8%, measured 2026-12-24).
+  SymmetrizeOptions unmirrored;
+  unmirrored.central_branch_ratio = 0;
+  const SymmetrizeResult r = michael1.run(), r0 = michael1.run(unmirrored);
+  CHECK(r.central_branches == 0);
+  CHECK(r.mirrored_branches == 1);
+  CHECK(r0.mirrored_branches == 0);
+  CHECK(score_symmetric_map(r.mesh, r.symmetric_map, michael1.ground_truth).fraction_within >=
+        score_symmetric_map(r0.mesh, r0.symmetric_map, michael1.ground_truth).fraction_within +
+            0.015);
 }
 
 TEST_CASE("TOSCA: shapes whose limbs are equal stay as symmetric as they were",

@@ -125,16 +125,25 @@ class SkeletonMirror {
   int refine_chain_ends(const MatX3d& V, const std::vector<int>& vertex_bone, double min_ratio,
                         int rounds, double min_gain, int threads = 0);
 
-  /// Unused branches that hang off the backbone and lie on its mirror plane (a snout or a
-  /// second end of the head that the backbone does not run through) are mirrored as centre
-  /// parts: across the plane of the backbone node they join. A branch qualifies when its
-  /// vertices, reflected across that plane, land on its own surface: the trimmed mean (2/3)
-  /// distance to the nearest of its vertices at most `max_ratio` × their mean distance from
-  /// the branch's nodes. A lateral part (a claw on one side) lands far from itself and keeps no
-  /// mirror. Call after refine_centre_planes and refine_end_planes, whose planes it reads.
-  /// \return the number of branches mirrored
-  int adopt_central_branches(const MatX3d& V, const std::vector<int>& vertex_bone,
-                             double max_ratio);
+  /// What adopt_unused_branches mirrored.
+  struct AdoptedBranches {
+    int central = 0;   ///< on the mirror plane: their vertices now fit the planes too
+    int mirrored = 0;  ///< to one side, onto surface that is there: mirrored only
+  };
+  /// Unused branches that hang off the backbone (no pair claims them) get the mirror plane of
+  /// the backbone node they join. Their vertices, reflected across that plane, are measured
+  /// against the branch's spread (the vertices' mean distance from its nodes):
+  /// - *central* (a snout, a second end of the head that the backbone does not run through):
+  ///   they land on the branch's own surface, the trimmed mean (2/3) distance to the nearest
+  ///   of its vertices at most `max_ratio` × the spread. Its vertices then also count for the
+  ///   planes (refit them: refine_centre_planes, refine_end_planes);
+  /// - *mirrored*: they land on the rest of the surface, within one spread (an unmatched
+  ///   partner is there, as the unused-segment step found when it kept the branch);
+  /// - else (a claw with nothing at its mirror image) the branch keeps no mirror.
+  /// `max_ratio` 0 adopts nothing. Call after refine_centre_planes and refine_end_planes,
+  /// whose planes it reads.
+  AdoptedBranches adopt_unused_branches(const MatX3d& V, const std::vector<int>& vertex_bone,
+                                        double max_ratio);
 
   /// Local mirror-plane normal at each backbone node (in backbone order).
   [[nodiscard]] const std::vector<Vec3>& backbone_normals() const { return plane_normal_; }
@@ -166,8 +175,10 @@ class SkeletonMirror {
   std::vector<double> node_offset_;      // #N plane offset from the node along node_normal_
   std::vector<double> node_backbone_s_;  // #N backbone arc length of a centre node's root, -1 else
   std::vector<Vec3> node_tangent_;       // #N backbone tangent at a centre node's root
-  std::vector<char> adopted_;  // #N unused nodes mirrored as centre (adopt_central_branches)
+  std::vector<char> adopted_;  // #N unused nodes mirrored as centre (1 central, 2 mirrored only;
+                               // adopt_unused_branches)
   [[nodiscard]] bool centre(int node) const;
+  [[nodiscard]] bool fits_plane(int node) const;  // a centre node whose vertices fit the planes
   double backbone_length_ = 0;
   int body_first_ = -1, body_last_ = -1;  // P indices of the outermost limb joins
   std::vector<std::vector<Eigen::Matrix3d>> frames_a_, frames_b_;  // per chain, per chain node

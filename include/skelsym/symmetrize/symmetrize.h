@@ -148,15 +148,17 @@ struct SymmetrizeOptions {
   /// image nearer the surface (false: the bone's own plane, which turns with a tail bent
   /// sideways and sends the rump around its root astray; docs/symmetrize.md).
   bool body_plane_beyond_joins = true;
-  /// An unused branch hanging off the backbone (a snout or a second end of the head that the
-  /// backbone does not run through; a branch that no pair claims) is mirrored as a centre part,
-  /// across the plane where it joins, when its vertices reflected across that plane land within
-  /// this × their mean distance from the branch of their own surface; the torso's and ends'
-  /// planes are then fitted again with it (`SkeletonMirror::adopt_central_branches`). 0 = never:
-  /// such a branch keeps no mirror, and its vertices were paired with themselves. Measured
-  /// (2026-12-24): snouts and heads of TOSCA wolf0, wolf1, horse0, tosca_full cat1, CGAL elk,
-  /// hsis cow and libigl horse_quad 0.07–0.23; branches off to one side 0.37 (tosca_full michael1's
-  /// chest) to 1.9 (CGAL elephant). TOSCA-full cat1 83.1 → 94.8% within 0.05 (docs/symmetrize.md).
+  /// An unused branch hanging off the backbone (no pair claims it) gets the mirror plane where
+  /// it joins (`SkeletonMirror::adopt_unused_branches`); before, it had none and its vertices
+  /// were paired with themselves. When its vertices, reflected across that plane, land within
+  /// this × their mean distance from the branch of its own surface, it lies on the plane (a
+  /// snout or a second end of the head that the backbone does not run through), and the
+  /// torso's and ends' planes are fitted again with it. Otherwise it is mirrored only, and only
+  /// if the reflection lands on the surface (an unmatched partner is there). 0 = neither.
+  /// Measured (2026-12-24): snouts and heads of TOSCA wolf0, wolf1, horse0, tosca_full cat1,
+  /// CGAL elk, hsis cow and libigl horse_quad 0.07–0.23; branches off to one side 0.37
+  /// (tosca_full michael1's chest) to 1.9 (CGAL elephant). TOSCA-full cat1 83.1 → 94.8% within
+  /// 0.05, michael1 81.3 → 83.8% (docs/symmetrize.md, "Branches off the backbone").
   double central_branch_ratio = 0.3;
   /// A vertex skinned to a limb chain within this fraction of the chain's arc length from
   /// the backbone (shoulders, hips) is also reflected across the torso's plane where the limb
@@ -240,8 +242,9 @@ struct SymmetrizeResult {
   /// images are the reflection's, so with `refine_map` this also counts the refinement's
   /// deliberate departures from them.
   double implausible_partners = 0;
-  /// Unused branches mirrored as centre parts (`central_branch_ratio`).
-  int central_branches = 0;
+  /// Unused branches off the backbone mirrored as centre parts (`central_branch_ratio`), and
+  /// those to one side mirrored only, onto an unmatched partner's surface.
+  int central_branches = 0, mirrored_branches = 0;
   /// With `refine_map`: landmark pairs sampled and kept, and the vertices whose image changed.
   int map_landmarks_sampled = 0, map_landmarks_kept = 0, map_refined_vertices = 0;
   int constrained_vertices = 0;     ///< vertices with a kept correspondence constraint
