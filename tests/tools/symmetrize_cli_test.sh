@@ -157,7 +157,7 @@ assert len(p["symmetric_map"]) == len(d["symmetric_map"])
 PY
 expect 1 "--central-branch-ratio in copy mode" -- "$tool" "$mesh" -o "$work/x.off" --mode copy --central-branch-ratio 0
 expect 2 "--central-branch-ratio negative" -- "$tool" "$mesh" -o "$work/x.off" --central-branch-ratio -1
-python3 -c 'import json, sys; d = json.load(open(sys.argv[1])); assert d["central_branches"] >= 0 and d["options"]["central_branch_ratio"] == 0.3, d["options"]' "$work/r1.json" && passes=$((passes+1)) || { echo "FAIL report: central_branches / central_branch_ratio"; fails=$((fails+1)); }
+python3 -c 'import json, sys; d = json.load(open(sys.argv[1])); assert d["central_branches"] >= 0 and d["mirrored_branches"] >= 0 and d["options"]["central_branch_ratio"] == 0.3, d["options"]' "$work/r1.json" && passes=$((passes+1)) || { echo "FAIL report: central_branches / central_branch_ratio"; fails=$((fails+1)); }
 expect 1 "--plausible-map in copy mode" -- "$tool" "$mesh" -o "$work/x.off" --mode copy --plausible-map
 expect 1 "--refine-map in copy mode" -- "$tool" "$mesh" -o "$work/x.off" --mode copy --refine-map
 expect 1 "--extrinsic in copy mode" -- "$tool" "$mesh" -o "$work/x.off" --mode copy --extrinsic
