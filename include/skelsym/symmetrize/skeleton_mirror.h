@@ -137,8 +137,9 @@ class SkeletonMirror {
   ///   they land on the branch's own surface, the trimmed mean (2/3) distance to the nearest
   ///   of its vertices at most `max_ratio` × the spread. Its vertices then also count for the
   ///   planes (refit them: refine_centre_planes, refine_end_planes);
-  /// - *mirrored*: they land on the rest of the surface, within one spread (an unmatched
-  ///   partner is there, as the unused-segment step found when it kept the branch);
+  /// - *mirrored*: they land on the surface (any of it, the branch's own included) within one
+  ///   spread: an unmatched partner is there, as the unused-segment step found when it kept
+  ///   the branch, or the branch is nearly central;
   /// - else (a claw with nothing at its mirror image) the branch keeps no mirror.
   /// `max_ratio` 0 adopts nothing. Call after refine_centre_planes and refine_end_planes,
   /// whose planes it reads.
