@@ -547,16 +547,17 @@ bool SkeletonMirror::reflect_limb_root(const Vec3& x, int bone, double max_ratio
                              linear);  // a centre node
 }
 
+int SkeletonMirror::adoption(int node) const {
+  const auto n = static_cast<std::size_t>(node);
+  return n < adopted_.size() ? adopted_[n] : 0;
+}
+
 bool SkeletonMirror::centre(int node) const {
-  return c_->role[static_cast<std::size_t>(node)] == NodeRole::Centre ||
-         (static_cast<std::size_t>(node) < adopted_.size() &&
-          adopted_[static_cast<std::size_t>(node)]);
+  return c_->role[static_cast<std::size_t>(node)] == NodeRole::Centre || adoption(node) > 0;
 }
 
 bool SkeletonMirror::fits_plane(int node) const {
-  return c_->role[static_cast<std::size_t>(node)] == NodeRole::Centre ||
-         (static_cast<std::size_t>(node) < adopted_.size() &&
-          adopted_[static_cast<std::size_t>(node)] == 1);
+  return c_->role[static_cast<std::size_t>(node)] == NodeRole::Centre || adoption(node) == 1;
 }
 
 SkeletonMirror::AdoptedBranches SkeletonMirror::adopt_unused_branches(
@@ -600,10 +601,11 @@ SkeletonMirror::AdoptedBranches SkeletonMirror::adopt_unused_branches(
     for (int v = 0; v < N; ++v)
       if (branch[v] == first) nodes.push_back(v);
     const detail::PointTree tree(V, M);
+    std::vector<Vec3> images(M.size());
     std::vector<double> miss, spread;
-    for (const int v : M) {
-      const Vec3 x = V.row(v).transpose();
-      Vec3 image;
+    for (std::size_t i = 0; i < M.size(); ++i) {
+      const Vec3 x = V.row(M[i]).transpose();
+      Vec3& image = images[i];
       reflect_across_node(root, x, image, nullptr);
       miss.push_back((V.row(tree.nearest(image)).transpose() - image).norm());
       double d = (x - pos(g, root)).norm();
@@ -618,11 +620,8 @@ SkeletonMirror::AdoptedBranches SkeletonMirror::adopt_unused_branches(
     if (!central) {
       if (!surface) surface = std::make_unique<detail::PointTree>(V);
       std::vector<double> gap;
-      for (const int v : M) {
-        Vec3 image;
-        reflect_across_node(root, V.row(v).transpose(), image, nullptr);
+      for (const Vec3& image : images)
         gap.push_back((V.row(surface->nearest(image)).transpose() - image).norm());
-      }
       if (trimmed_mean(gap) > radius) continue;
     }
     const Vec3 w = node_normal_[root].normalized();

@@ -924,13 +924,17 @@ static SymmetrizeResult symmetrize_with(const SurfaceMesh& mesh, const SkeletonG
   };
   std::future<void> chains_done;
   if (side_threads) chains_done = std::async(std::launch::async, chain_fits);
-  if (opt.centre_plane_rounds > 0)
-    mirror.refine_centre_planes(VS, w.heaviest, opt.centre_plane_bins, opt.centre_plane_rounds, opt.centre_plane_max_turn_deg,
-                                opt.centre_plane_root_fraction, opt.centre_plane_max_vertices, opt.threads);
-  // After the torso planes, whose outermost bins it starts from.
-  if (opt.end_plane_steps > 1)
-    mirror.refine_end_planes(VS, w.heaviest, opt.end_plane_steps, opt.end_plane_min_gain,
-                             opt.end_plane_near_best, opt.centre_plane_max_vertices, opt.threads);
+  // The torso's planes, then the ends' (after the torso's, whose outermost bins they start from).
+  auto fit_planes = [&] {
+    if (opt.centre_plane_rounds > 0)
+      mirror.refine_centre_planes(VS, w.heaviest, opt.centre_plane_bins, opt.centre_plane_rounds,
+                                  opt.centre_plane_max_turn_deg, opt.centre_plane_root_fraction,
+                                  opt.centre_plane_max_vertices, opt.threads);
+    if (opt.end_plane_steps > 1)
+      mirror.refine_end_planes(VS, w.heaviest, opt.end_plane_steps, opt.end_plane_min_gain,
+                               opt.end_plane_near_best, opt.centre_plane_max_vertices, opt.threads);
+  };
+  fit_planes();
   if (chains_done.valid())
     chains_done.get();
   else
@@ -944,15 +948,7 @@ static SymmetrizeResult symmetrize_with(const SurfaceMesh& mesh, const SkeletonG
       mirror.adopt_unused_branches(VS, w.heaviest, opt.central_branch_ratio);
   r.central_branches = adopted.central;
   r.mirrored_branches = adopted.mirrored;
-  if (r.central_branches > 0) {
-    if (opt.centre_plane_rounds > 0)
-      mirror.refine_centre_planes(VS, w.heaviest, opt.centre_plane_bins, opt.centre_plane_rounds,
-                                  opt.centre_plane_max_turn_deg, opt.centre_plane_root_fraction,
-                                  opt.centre_plane_max_vertices, opt.threads);
-    if (opt.end_plane_steps > 1)
-      mirror.refine_end_planes(VS, w.heaviest, opt.end_plane_steps, opt.end_plane_min_gain,
-                               opt.end_plane_near_best, opt.centre_plane_max_vertices, opt.threads);
-  }
+  if (r.central_branches > 0) fit_planes();
   const MatX3d NS = vertex_normals(VS, F);
   MatX3d VR(nv, 3), NR(nv, 3);
   std::vector<char> has_mirror(nv, 0);

@@ -84,9 +84,10 @@ int main(int argc, char** argv) {
                "keep unused segments (a lateral part with no partner, an extra branch on one limb) instead "
                "of removing them with their surface");
   sg->add_option("--central-branch-ratio", opt.central_branch_ratio,
-                 "mirror an unpaired branch off the backbone (a snout beside the head's end) as a "
-                 "centre part when its reflection lands within this x its spread of itself "
-                 "(0 = never; docs/symmetrize.md)")
+                 "give an unpaired branch off the backbone the mirror plane where it joins: as a "
+                 "centre part (a snout beside the head's end) when its reflection lands within "
+                 "this x its spread of itself, else only when the reflection lands on the surface "
+                 "(0 = neither; docs/symmetrize.md)")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
   sg->add_flag("--skeleton-only", opt.skeleton_only, "skinning only, no Laplacian averaging");
@@ -187,18 +188,19 @@ int main(int argc, char** argv) {
     // The backbone detection's warnings (a looped skeleton, a narrow margin, unpaired end
     // nodes), detected here or read from its report, go to stderr and into the report with
     // the symmetrization's own.
-    std::vector<std::string> stage_warnings;
+    std::vector<std::string> backbone_warnings, stage_warnings;
     if (backbone_path.empty()) {
       const BackboneResult b = detect_backbone(skeleton, bopt);
       backbone = b.path, pairs = b.pairs, confident = b.confident, tie_broken = b.tie_broken;
+      backbone_warnings = b.warnings;
       skeleton = b.skeleton;  // the skeleton the ids refer to
-      for (const auto& w : b.warnings) stage_warnings.push_back("backbone: " + w);
     } else {
       const BackboneReport b = read_backbone_report(backbone_path);
       check_report_fits(b, skeleton, backbone_path);
       backbone = b.backbone_nodes, pairs = b.pairs, confident = b.confident;
-      for (const auto& w : b.warnings) stage_warnings.push_back("backbone: " + w);
+      backbone_warnings = b.warnings;
     }
+    for (const auto& w : backbone_warnings) stage_warnings.push_back("backbone: " + w);
     // A proxy's skeleton can mislead the backbone (a 20k-face proxy's did on the armadillos,
     // always flagged weak; docs/benchmarks.md): say how to get the full mesh's.
     if (!confident)

@@ -178,6 +178,7 @@ class SkeletonMirror {
   std::vector<Vec3> node_tangent_;       // #N backbone tangent at a centre node's root
   std::vector<char> adopted_;  // #N unused nodes mirrored as centre (1 central, 2 mirrored only;
                                // adopt_unused_branches)
+  [[nodiscard]] int adoption(int node) const;  // adopted_[node], 0 beyond it
   [[nodiscard]] bool centre(int node) const;
   [[nodiscard]] bool fits_plane(int node) const;  // a centre node whose vertices fit the planes
   double backbone_length_ = 0;
