@@ -416,7 +416,8 @@ class MirrorPairing {
     done_.assign(static_cast<std::size_t>(nv), 0);
     open_ = mirrored_;
     // A local round that pairs nobody would repeat itself: go on to the wide ones.
-    for (int round = 0; round < opt.pairing_rounds && run_round(round, opt.threads) > 0;) ++round;
+    for (int round = 0; round < opt.pairing_rounds && run_round(round == 0, 0, opt.threads) > 0;)
+      ++round;
     local_ = completed();
   }
 
@@ -427,7 +428,7 @@ class MirrorPairing {
     if (opt_.plausible_map) reopen_implausible();
     for (int wide = 1; wide <= opt_.wide_pairing_rounds; ++wide) {
       const std::size_t before = open_.size();
-      const bool saturated = run_round(opt_.pairing_rounds + wide - 1, threads) < 0;
+      const bool saturated = run_round(false, wide, threads) < 0;
       // More neighbours would only add candidates beyond max_offset, which a wide round
       // refuses; and a wide round that paired nobody left vertices whose plausible partners
       // are taken (the subdivided armadillo: 9.5k left-overs, 88 paired with 2K, none with
@@ -435,6 +436,10 @@ class MirrorPairing {
       if (!saturated || open_.size() == before) break;
     }
     augment();
+    if (!opt_.plausible_map)
+      pair_surplus(static_cast<std::size_t>(opt_.max_involution_violation *
+                                            static_cast<double>(sym_.size())),
+                   threads);
     return completed();
   }
 
@@ -598,16 +603,15 @@ class MirrorPairing {
 #endif
   }
 
-  // One round: vertices left over by the previous one are matched among themselves. Returns
-  // how many it paired (a local round), or for a wide round that number, negated and minus
-  // one when some vertex had all its k neighbours within max_offset.
-  long run_round(int round, int threads) {
-    if (open_.size() < 2) return 0;
+  // Candidate pairs among the vertices left over so far, each among its K · 2^wide nearest
+  // left-over images (`first`: the constructor's first round, which also records each
+  // vertex's best one-way candidate; wide > 0: plausible partners only). `saturated`: some
+  // vertex had all its k neighbours within max_offset.
+  std::vector<PairCandidate> candidates(bool first, int wide, int threads, bool& saturated) {
     const detail::PointTree tree(VR_, open_);
-    const int wide = std::max(0, round - opt_.pairing_rounds + 1);
     const std::size_t k = static_cast<std::size_t>(opt_.neighbours) << std::min(wide, 20);
     const double max_offset = max_offset_;
-    // The candidates of chunks of `open_`, in parallel; the matching orders them totally, so
+    // The candidates of chunks of `open_`, in parallel; the matchings order them totally, so
     // the result does not depend on how they were gathered.
     constexpr std::size_t chunk = 512;
     const std::size_t chunks = (open_.size() + chunk - 1) / chunk;
@@ -626,7 +630,7 @@ class MirrorPairing {
           const int k = rows[q];
           if (wide > 0 && d2[q] > max_offset * max_offset) break;  // sorted: the rest are farther
           const double c = cost(i, k);
-          if (round == 0 && c < b) b = c, best_[static_cast<std::size_t>(i)] = k;
+          if (first && c < b) b = c, best_[static_cast<std::size_t>(i)] = k;
           // A wide round pairs only plausible partners (as the targets' max_offset), both
           // ways: farther ones are not a mirror image, and the vertex keeps its nearest image
           // instead.
@@ -635,18 +639,57 @@ class MirrorPairing {
         }
       }
     });
-    std::vector<PairCandidate> candidates;
-    for (const auto& f : found) candidates.insert(candidates.end(), f.begin(), f.end());
-    greedy_matching(candidates, done_, sym_, threads);
+    saturated =
+        std::find(chunk_saturated.begin(), chunk_saturated.end(), 1) != chunk_saturated.end();
+    std::vector<PairCandidate> all;
+    for (const auto& f : found) all.insert(all.end(), f.begin(), f.end());
+    return all;
+  }
+
+  // Drops the vertices paired since from `open_`; returns how many.
+  long close_paired() {
     std::vector<int> left;
     for (const int i : open_)
       if (!done_[static_cast<std::size_t>(i)]) left.push_back(i);
     const long paired = static_cast<long>(open_.size() - left.size());
     open_.swap(left);
-    if (wide == 0) return paired;
-    const bool saturated =
-        std::find(chunk_saturated.begin(), chunk_saturated.end(), 1) != chunk_saturated.end();
-    return saturated ? -paired - 1 : paired;
+    return paired;
+  }
+
+  // One round: the vertices left over so far are matched among themselves (`candidates`).
+  // Returns how many it paired (a local round), or for a wide round that number, negated and
+  // minus one when saturated.
+  long run_round(bool first, int wide, int threads) {
+    if (open_.size() < 2) return 0;
+    bool saturated = false;
+    greedy_matching(candidates(first, wide, threads, saturated), done_, sym_, threads);
+    const long paired = close_paired();
+    return wide > 0 && saturated ? -paired - 1 : paired;
+  }
+
+  // Where one side has more vertices than the other (a longer or thicker limb), no involution
+  // of plausible pairs exists: the surplus has no partner left. While more than `allowed`
+  // vertices are left over, they are paired with each other, the cheapest pairs first,
+  // however far; only as many as that takes, since each such pair is wrong both ways,
+  // where the vertex's one-way nearest image was right (TOSCA-full cat1, 2.2% left over:
+  // pairing them all took 1.9 points off its ground-truth score).
+  void pair_surplus(std::size_t allowed, int threads) {
+    auto ix = [](int v) { return static_cast<std::size_t>(v); };
+    while (open_.size() > allowed && open_.size() >= 2) {
+      bool saturated = false;
+      std::vector<PairCandidate> cand = candidates(false, 0, threads, saturated);
+      std::sort(cand.begin(), cand.end(), key_less);
+      // The cheapest candidate of all finds both its vertices free: every pass pairs one.
+      std::size_t open = open_.size();
+      for (const PairCandidate& c : cand) {
+        if (open <= allowed) break;
+        if (done_[ix(c.i)] || done_[ix(c.k)]) continue;
+        sym_[ix(c.i)] = c.k, sym_[ix(c.k)] = c.i;
+        done_[ix(c.i)] = done_[ix(c.k)] = 1;
+        open -= c.i == c.k ? 1 : 2;
+      }
+      close_paired();
+    }
   }
 
   const MatX3d &VS_, &NS_, &VR_, &NR_;
@@ -684,12 +727,13 @@ static SymmetrizeResult symmetrize_with(const SurfaceMesh& mesh, const SkeletonG
       opt.chain_shift_steps < 0 || !(opt.chain_shift_max >= 0 && opt.chain_shift_max < 0.5) ||
       opt.chain_end_rounds < 0 || !(opt.chain_end_ratio >= 0 && opt.chain_end_ratio < 1) ||
       !(opt.chain_end_min_gain >= 0 && opt.chain_end_min_gain < 1) ||
-      !(opt.central_branch_ratio >= 0 && std::isfinite(opt.central_branch_ratio)))
+      !(opt.central_branch_ratio >= 0 && std::isfinite(opt.central_branch_ratio)) ||
+      !(opt.max_involution_violation >= 0 && opt.max_involution_violation <= 1))
     throw InvalidInput(
         "symmetrize: neighbours, thickness_bins and pairing_rounds must be >= 1, bone_tolerance, "
         "wide_pairing_rounds, augmenting_path_pairs, chain_shift_steps and chain_end_rounds >= 0, "
         "chain_shift_max in [0, 0.5), chain_end_ratio and chain_end_min_gain in [0, 1), "
-        "central_branch_ratio finite and >= 0");
+        "central_branch_ratio finite and >= 0, max_involution_violation in [0, 1]");
   if (opt.remove_unused) {
     // Remove first, then average the trimmed shape (ids from here on are the trimmed ones).
     Stopwatch unused_clock;
@@ -1084,8 +1128,9 @@ static SymmetrizeResult symmetrize_with(const SurfaceMesh& mesh, const SkeletonG
     r.map_landmarks_kept = refined.landmarks_kept;
     // On a dense or unevenly dense mesh more vertices are left without a mutual partner
     // (michael1 refined to 100k vertices: 4.5% → 7–9%). A refined map that is further from an
-    // involution than 5% and than the map it started from is not used.
-    if (refined.involution_violation > std::max(0.05, r.involution_violation)) {
+    // involution than max_involution_violation and than the map it started from is not used.
+    if (refined.involution_violation >
+        std::max(opt.max_involution_violation, r.involution_violation)) {
       r.warnings.push_back(
           "the geodesic map refinement left " +
           std::to_string(static_cast<int>(std::lround(100 * refined.involution_violation))) +

@@ -145,7 +145,9 @@ void write_symmetrize_report(const std::string& path, const SymmetrizeResult& r,
                     {"normal_weight", options.normal_weight},
                     {"pairing_rounds", options.pairing_rounds},
                     {"wide_pairing_rounds", options.wide_pairing_rounds},
-                    {"augmenting_path_pairs", options.augmenting_path_pairs}};
+                    {"augmenting_path_pairs", options.augmenting_path_pairs},
+                    {"max_involution_violation", options.max_involution_violation},
+                    {"plausible_map", options.plausible_map}};
   json seconds = {{"unused", r.seconds.unused},
                   {"correspondence", r.seconds.correspondence},
                   {"skinning", r.seconds.skinning},

@@ -310,6 +310,62 @@ TEST_CASE("the symmetric map is a near-involution that maps left tips to right t
   }
 }
 
+TEST_CASE(
+    "where one side has more vertices, the map stays an involution up to max_involution_violation",
+    "[symmetrize][generated]") {
+  // Right limbs 20% longer and thicker have about 44% more surface, and so more vertices, than
+  // the left ones: no involution of plausible pairs exists. Left alone (a fraction of 1), the
+  // surplus stays one way (measured 5.0-5.9% on these two); by default it is paired among
+  // itself until 5% are left, at 0 until none is. The output shape does not depend on it.
+  for (const bool quadruped : {false, true}) {
+    FigureOptions fo = quadruped ? quadruped_preset(2) : human_preset(2);
+    fo.length_asymmetry = 0.2, fo.thickness_asymmetry = 0.2;
+    const Figure f = make_figure(fo);
+    const int n = f.mesh.num_vertices();
+    INFO((quadruped ? "quadruped 2, " : "human 2, ") << n << " vertices");
+    const SkeletonExtractionResult sk = extract_skeleton(f.mesh);
+    const BackboneResult b = detect_backbone(sk.skeleton, BackboneOptions::recommended());
+    REQUIRE(solved(f, b));
+    auto run = [&](double fraction) {
+      SymmetrizeOptions o;
+      o.max_involution_violation = fraction;
+      return symmetrize(f.mesh, b.skeleton, b.path, b.pairs, o);
+    };
+    const SymmetrizeResult loose = run(1.0), capped = run(0.05), full = run(0.0);
+    WARN((quadruped ? "quadruped" : "human")
+         << " 2: not mutual " << 100 * loose.involution_violation << "% -> "
+         << 100 * capped.involution_violation << "% / " << 100 * full.involution_violation
+         << "%, far partners " << 100 * loose.implausible_partners << "% -> "
+         << 100 * capped.implausible_partners << "% / " << 100 * full.implausible_partners << "%");
+    CHECK(loose.involution_violation > 0.05);
+    CHECK(capped.involution_violation <= 0.05);
+    CHECK(involution_violation(capped.symmetric_map) == capped.involution_violation);
+    CHECK(full.involution_violation * n <= 1.0);
+    // Only the left-overs change partner, and the cheapest pairs go first: no more far
+    // partners than vertices paired.
+    int changed = 0;
+    for (int v = 0; v < n; ++v) changed += capped.symmetric_map[v] != loose.symmetric_map[v];
+    CHECK(changed <= std::lround((loose.involution_violation - capped.involution_violation) * n));
+    CHECK(capped.implausible_partners - loose.implausible_partners <=
+          loose.involution_violation - capped.involution_violation + 1e-12);
+    CHECK(capped.mesh.V == loose.mesh.V);
+    CHECK(full.mesh.V == loose.mesh.V);
+    // The tips still map to the partner's tip cap.
+    const LimbSampling ls = sample_limbs(f);
+    for (const auto& p : f.pairs) {
+      int tip[2] = {-1, -1};
+      for (const auto& s : ls.limbs)
+        for (int side = 0; side < 2; ++side)
+          if (s.limb_id == p[side]) tip[side] = s.tip;
+      REQUIRE(tip[0] >= 0);
+      REQUIRE(tip[1] >= 0);
+      INFO("pair " << p[0] << "/" << p[1]);
+      CHECK((capped.mesh.V.row(capped.symmetric_map[tip[0]]) - capped.mesh.V.row(tip[1])).norm() <=
+            2.0 * f.limb(p[1])->radius_tip);
+    }
+  }
+}
+
 TEST_CASE("symmetrize does not depend on the number of threads", "[symmetrize]") {
   // The bone weights, SDF rays, torso bins, chain twists, reflection, vertex correspondence and
   // averaging targets run on worker threads, and with more than one thread the twists run

@@ -155,6 +155,22 @@ d = json.load(open(os.path.join(sys.argv[1], "r1.json")))
 assert 0 <= p["implausible_partners"] <= d["implausible_partners"] <= 1, (p["implausible_partners"], d["implausible_partners"])
 assert len(p["symmetric_map"]) == len(d["symmetric_map"])
 PY
+# A full involution asked for: the same mesh, every vertex (but one, when their count is odd) mutual.
+expect 0 "--max-involution-violation 0" -- "$tool" "$mesh" -o "$work/iv.off" --report "$work/iv.json" --max-involution-violation 0 -q
+cmp -s "$work/iv.off" "$work/out1.off" && passes=$((passes+1)) || { echo "FAIL --max-involution-violation changed the mesh"; fails=$((fails+1)); }
+python3 - "$work" <<'PY' && passes=$((passes+1)) || fails=$((fails+1))
+import json, os, sys
+p = json.load(open(os.path.join(sys.argv[1], "iv.json")))
+d = json.load(open(os.path.join(sys.argv[1], "r1.json")))
+s = p["symmetric_map"]
+bad = sum(1 for i, j in enumerate(s) if s[j] != i)
+assert bad <= 1 and abs(p["involution_violation"] - bad / len(s)) < 1e-12, (bad, p["involution_violation"])
+assert p["options"]["max_involution_violation"] == 0 and d["options"]["max_involution_violation"] == 0.05, d["options"]
+assert d["involution_violation"] <= 0.05 and p["options"]["plausible_map"] is False
+PY
+expect 1 "--max-involution-violation in copy mode" -- "$tool" "$mesh" -o "$work/x.off" --mode copy --max-involution-violation 0
+expect 2 "--max-involution-violation above 1" -- "$tool" "$mesh" -o "$work/x.off" --max-involution-violation 1.5
+expect 2 "--max-involution-violation negative" -- "$tool" "$mesh" -o "$work/x.off" --max-involution-violation -0.1
 expect 1 "--central-branch-ratio in copy mode" -- "$tool" "$mesh" -o "$work/x.off" --mode copy --central-branch-ratio 0
 expect 2 "--central-branch-ratio negative" -- "$tool" "$mesh" -o "$work/x.off" --central-branch-ratio -1
 python3 -c 'import json, sys; d = json.load(open(sys.argv[1])); assert d["central_branches"] >= 0 and d["mirrored_branches"] >= 0 and d["options"]["central_branch_ratio"] == 0.3, d["options"]' "$work/r1.json" && passes=$((passes+1)) || { echo "FAIL report: central_branches / central_branch_ratio"; fails=$((fails+1)); }

@@ -101,6 +101,12 @@ int main(int argc, char** argv) {
       "report plausible pairs only: a vertex with no partner near its mirror image keeps that "
       "image one way instead of a far mutual partner (more accurate; further from an involution "
       "where the sides are sampled differently, docs/symmetrize.md)");
+  sg->add_option("--max-involution-violation", opt.max_involution_violation,
+                 "while more than this fraction of the vertices has no mutual partner in the "
+                 "reported map, pair the left-overs with each other, however far (0 = a full "
+                 "involution; 1 = never; ignored with --plausible-map, docs/symmetrize.md)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 1.0));
   sg->add_option("--refine-map-max-vertices", opt.refine_map_max_vertices,
                  "the largest mesh --refine-map runs on (a warning above)")
       ->capture_default_str()
@@ -137,6 +143,8 @@ int main(int argc, char** argv) {
     if (copy && (extrinsic || steps > 0)) throw InvalidInput("--extrinsic and --steps are for average mode");
     if (copy && opt.refine_map) throw InvalidInput("--refine-map is for average mode");
     if (copy && opt.plausible_map) throw InvalidInput("--plausible-map is for average mode");
+    if (copy && app.count("--max-involution-violation") > 0)
+      throw InvalidInput("--max-involution-violation is for average mode");
     if (copy && app.count("--central-branch-ratio") > 0)
       throw InvalidInput("--central-branch-ratio is for average mode");
     if (!(eopt.rounds >= 1)) throw InvalidInput("--extrinsic-rounds must be at least 1");

@@ -95,6 +95,17 @@ struct SymmetrizeOptions {
   /// 3.5%, horse.ply 5.5% / 3.9%, libigl armadillo 6.4% / 4.3%, ground-truth scores within
   /// 0.3 points (docs/symmetrize.md).
   int augmenting_path_pairs = 32;
+  /// Last, for the reported map too, while more than this fraction of the vertices is left
+  /// without a mutual partner, left-overs are paired with each other, the cheapest pairs
+  /// first, however far (not with `plausible_map`). Where one side has more vertices (a
+  /// longer or thicker limb), no involution of plausible pairs exists, and this is what keeps
+  /// the map an involution up to the fraction (issue #4 asks 5%). Only as many as needed: each
+  /// such pair is wrong both ways where the one-way nearest image was right. Measured
+  /// (docs/symmetrize.md, "Plausible pairs only"): generated figures with right limbs 20%
+  /// longer and thicker, not mutual 3.7–5.9% → at most 5%; 0 (a full involution): 0%, but
+  /// TOSCA-full cat1 94.8 → 92.9% within 0.05. A refined map (`refine_map`) further from an
+  /// involution than this and than the unrefined map is not used. `--max-involution-violation`
+  double max_involution_violation = 0.05;
   /// The reported map keeps plausible pairs only: a pair of the local rounds whose vertices
   /// lie farther apart than `max_offset` after reflection is undone before the wide rounds,
   /// and a vertex left without a plausible partner keeps its nearest mirror image, one way.
