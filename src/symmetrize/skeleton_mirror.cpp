@@ -409,7 +409,8 @@ SkeletonMirror::Local SkeletonMirror::local(const Vec3& x, int bone) const {
 }
 
 int SkeletonMirror::refine_chains(const MatX3d& V, const std::vector<int>& vertex_bone, int steps,
-                                  double min_gain, int shift_steps, double max_shift, int threads) {
+                                  double min_gain, int shift_steps, double max_shift, int threads,
+                                  double end_ratio) {
   const SkeletonCorrespondence& c = *c_;
   const std::size_t nc = c.chains.size();
   twist_.assign(nc, 0.0);
@@ -440,38 +441,55 @@ int SkeletonMirror::refine_chains(const MatX3d& V, const std::vector<int>& verte
       sample.push_back(v);
       untwisted.push_back(L);
     }
-    // How far side A's sampled vertices land from side B's surface (trimmed mean) once
-    // `adjust` has set each sample's image frame; +inf as soon as it is sure to exceed `bound`
-    // (the best so far: only a lower score changes a choice below, so the choices are the same).
+    // The samples inside the outer end (`end_ratio`), for the twist's second test below.
+    std::vector<std::size_t> all(sample.size()), inner;
+    for (std::size_t i = 0; i < sample.size(); ++i) {
+      all[i] = i;
+      if (untwisted[i].ratio < end_ratio) inner.push_back(i);
+    }
+    // How far side A's sampled vertices (`which` of them) land from side B's surface (trimmed
+    // mean) once `adjust` has set each sample's image frame; +inf as soon as it is sure to
+    // exceed `bound` (the best so far: only a lower score changes a choice below, so the
+    // choices are the same), or when there are none.
     std::vector<double> scratch;
-    auto surface_fit = [&](auto&& adjust, double bound) {
-      const std::size_t n = sample.size();
+    auto surface_fit = [&](auto&& adjust, double bound, const std::vector<std::size_t>& which) {
+      const std::size_t n = which.size();
       std::vector<double> d;
       d.reserve(n);
       std::size_t next_check = n / 2;
-      for (std::size_t i = 0; i < n; ++i) {
+      for (std::size_t k = 0; k < n; ++k) {
+        const std::size_t i = which[k];
         Local L = untwisted[i];
         adjust(L);
         const Vec3 image = image_of(L, V.row(sample[i]).transpose());
         d.push_back((V.row(tree.nearest(image)).transpose() - image).norm());
-        if (trimmed_mean_exceeds(d, i + 1, n, bound, next_check, scratch))
+        if (trimmed_mean_exceeds(d, k + 1, n, bound, next_check, scratch))
           return std::numeric_limits<double>::infinity();
       }
       return trimmed_mean(d);
     };
     constexpr double kNoBound = std::numeric_limits<double>::infinity();
     if (steps >= 2) {
-      auto twisted = [&](double angle, double bound) {
-        return surface_fit([&](Local& L) { apply_twist(L, true, angle); }, bound);
+      auto twisted = [&](double angle, double bound, const std::vector<std::size_t>& which) {
+        return surface_fit([&](Local& L) { apply_twist(L, true, angle); }, bound, which);
       };
-      const double base = twisted(0.0, kNoBound);
+      const double base = twisted(0.0, kNoBound, all);
       double best = base, best_angle = 0.0;
       for (int k = 1; k < steps; ++k) {
         const double angle = 2.0 * kPi * k / steps;
-        const double c_k = twisted(angle, best);
+        const double c_k = twisted(angle, best, all);
         if (c_k < best) best = c_k, best_angle = angle;
       }
-      twist_[ch] = best < (1.0 - min_gain) * base ? best_angle : 0.0;
+      // The outer end (a hand) can dominate the fit: michael1's flat hands, posed apart,
+      // chose a twist of -30° that turned both arms 30-40° off the ground truth (TOSCA-full
+      // michael1 83.8%; 87.5% untwisted). A twist turns the whole chain's frames, so it must
+      // fit the part inside `end_ratio` too, which the end's own motion does not move.
+      bool inner_fits = true;
+      if (best_angle != 0.0 && end_ratio < 1.0 && !inner.empty()) {
+        const double untwisted_fit = twisted(0.0, kNoBound, inner);
+        inner_fits = twisted(best_angle, untwisted_fit, inner) < untwisted_fit;
+      }
+      twist_[ch] = best < (1.0 - min_gain) * base && inner_fits ? best_angle : 0.0;
     }
     if (!shifts) return;
     // Then the image's place along the chain, with that twist. The two chains' inner ends are
@@ -484,7 +502,7 @@ int SkeletonMirror::refine_chains(const MatX3d& V, const std::vector<int>& verte
             set_image(L, shift);
             apply_twist(L, true, twist_[ch]);
           },
-          bound);
+          bound, all);
     };
     double best_shift_cost = shifted(0.0, kNoBound), best_shift = 0.0;
     for (int k = -shift_steps; k <= shift_steps; ++k) {

@@ -961,7 +961,8 @@ static SymmetrizeResult symmetrize_with(const SurfaceMesh& mesh, const SkeletonG
   // of unequal size).
   auto chain_fits = [&] {
     mirror.refine_chains(VS, w.heaviest, opt.chain_twist_steps, opt.chain_twist_min_gain,
-                         opt.chain_shift_steps, opt.chain_shift_max, opt.threads);
+                         opt.chain_shift_steps, opt.chain_shift_max, opt.threads,
+                         opt.chain_end_rounds > 0 ? opt.chain_end_ratio : 1.0);
     // The outer ends (hands, feet) after their chains' twists and shifts, which they start from.
     mirror.refine_chain_ends(VS, w.heaviest, opt.chain_end_ratio, opt.chain_end_rounds,
                              opt.chain_end_min_gain, opt.threads);

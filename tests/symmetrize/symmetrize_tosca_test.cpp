@@ -330,6 +330,10 @@ TEST_CASE("TOSCA michael1: hands get a rigid refinement onto their partner",
                               << 100 * s.fraction_within << "%");
   CHECK(violation < 0.85 * violation_without);
   CHECK(s.fraction_within >= s0.fraction_within);
+  // The flat, differently posed hands had chosen a twist of -30° for the whole arm chains,
+  // which turned the arms' middle 30-40° off the ground truth; a twist must now fit the chain
+  // inside its outer end too (measured 2026-12-24: 83.8 -> 87.6% within 0.05).
+  CHECK(s.fraction_within >= 0.865);
   // Its one unused branch runs off the chest to one side (reflected across the plane where it
   // joins, it lands 0.37 × its spread from itself, but on the chest): mirrored, not a centre
   // part. Fitting the torso's plane with it cost 1.2 points; mirrored only, it gains 2.5

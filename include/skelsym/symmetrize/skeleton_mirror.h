@@ -112,9 +112,13 @@ class SkeletonMirror {
   /// \param shift_steps, max_shift the shift search (0: none)
   /// \param threads chains searched in parallel (0 = all hardware threads); no effect on the
   ///        result
+  /// \param end_ratio where the outer end starts that refine_chain_ends moves on its own
+  ///        (its `min_ratio`): a twist is kept only if it also fits the chain inside that
+  ///        ratio better than no twist (1 = no such test)
   /// \return the number of chains given a twist or a shift
   int refine_chains(const MatX3d& V, const std::vector<int>& vertex_bone, int steps,
-                    double min_gain, int shift_steps = 0, double max_shift = 0.0, int threads = 0);
+                    double min_gain, int shift_steps = 0, double max_shift = 0.0, int threads = 0,
+                    double end_ratio = 1.0);
 
   /// Refines, per matched chain, the map of its outer part (chain ratio ≥ `min_ratio`: a
   /// hand, a foot) by a rigid motion of side A's images onto side B's surface (trimmed
