@@ -45,6 +45,21 @@ const LimbMeasure& limb(const std::vector<LimbMeasure>& m, int id) {
   return m.front();
 }
 
+// The image of each left tip under r's map lies on the right limb's tip cap.
+void check_left_tips_on_right_tips(const Figure& f, const SymmetrizeResult& r) {
+  const LimbSampling ls = sample_limbs(f);
+  for (const auto& p : f.pairs) {
+    int tip[2] = {-1, -1};
+    for (const auto& s : ls.limbs)
+      for (int side = 0; side < 2; ++side)
+        if (s.limb_id == p[side]) tip[side] = s.tip;
+    REQUIRE(tip[0] >= 0);
+    REQUIRE(tip[1] >= 0);
+    INFO("pair " << p[0] << "/" << p[1]);
+    CHECK((r.mesh.V.row(r.symmetric_map[tip[0]]) - r.mesh.V.row(tip[1])).norm() <=
+          2.0 * f.limb(p[1])->radius_tip);
+  }
+}
 
 }  // namespace
 
@@ -294,20 +309,7 @@ TEST_CASE("the symmetric map is a near-involution that maps left tips to right t
   const std::vector<int>& m = c.result.symmetric_map;
   REQUIRE(static_cast<int>(m.size()) == f.mesh.num_vertices());
   CHECK(involution_violation(m) <= 0.05);
-  const LimbSampling ls = sample_limbs(f);
-  const SurfaceMesh& out = c.result.mesh;
-  for (const auto& p : f.pairs) {
-    int tip[2] = {-1, -1};
-    for (const auto& s : ls.limbs)
-      for (int side = 0; side < 2; ++side)
-        if (s.limb_id == p[side]) tip[side] = s.tip;
-    REQUIRE(tip[0] >= 0);
-    REQUIRE(tip[1] >= 0);
-    const Limb* right = f.limb(p[1]);
-    // The image of the left tip lies on the right limb's tip cap.
-    INFO("pair " << p[0] << "/" << p[1]);
-    CHECK((out.V.row(m[tip[0]]) - out.V.row(tip[1])).norm() <= 2.0 * right->radius_tip);
-  }
+  check_left_tips_on_right_tips(f, c.result);
 }
 
 TEST_CASE(
@@ -350,19 +352,7 @@ TEST_CASE(
           loose.involution_violation - capped.involution_violation + 1e-12);
     CHECK(capped.mesh.V == loose.mesh.V);
     CHECK(full.mesh.V == loose.mesh.V);
-    // The tips still map to the partner's tip cap.
-    const LimbSampling ls = sample_limbs(f);
-    for (const auto& p : f.pairs) {
-      int tip[2] = {-1, -1};
-      for (const auto& s : ls.limbs)
-        for (int side = 0; side < 2; ++side)
-          if (s.limb_id == p[side]) tip[side] = s.tip;
-      REQUIRE(tip[0] >= 0);
-      REQUIRE(tip[1] >= 0);
-      INFO("pair " << p[0] << "/" << p[1]);
-      CHECK((capped.mesh.V.row(capped.symmetric_map[tip[0]]) - capped.mesh.V.row(tip[1])).norm() <=
-            2.0 * f.limb(p[1])->radius_tip);
-    }
+    check_left_tips_on_right_tips(f, capped);
   }
 }
 
