@@ -1274,7 +1274,10 @@ UnusedSegmentResult detail::remove_unused_segments(const SurfaceMesh& mesh, cons
     for (std::size_t v = 0; v < fit_bone.size(); ++v)
       if (candidate_node[vertex_node[v]]) fit_bone[v] = -1;
     // Only the planes at the survivors' joins are read below (through the bones there), so
-    // only the torso bins those are interpolated from are fitted (camel: 2 of 6 bins).
+    // only the torso bins those are interpolated from are fitted (camel: 2 of 6 bins). Without
+    // the turned starts (`centre_plane_spin_steps`) of average mode's planes: with them, a
+    // branch that CGAL elephant.off keeps was found unused and removed (115 of its 2,775
+    // vertices; measured 2026-12-24), and this test was tuned on the planes without them.
     std::vector<char> needed(static_cast<std::size_t>(nn), 0);
     for (std::size_t i = 0; i < unpaired.size(); ++i)
       if (survivor[i])

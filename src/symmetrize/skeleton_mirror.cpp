@@ -975,7 +975,8 @@ int SkeletonMirror::refine_end_planes(const MatX3d& V, const std::vector<int>& v
 void SkeletonMirror::refine_centre_planes(const MatX3d& V, const std::vector<int>& vertex_bone,
                                           int bins, int rounds, double max_turn_deg,
                                           double root_fraction, int max_bin_vertices, int threads,
-                                          const std::vector<char>* needed_nodes) {
+                                          const std::vector<char>* needed_nodes, int spin_steps,
+                                          double spin_deg) {
   if (bins < 1 || rounds < 1 || !(backbone_length_ > 0)) return;
   const SkeletonGraph& g = *g_;
   // Centre vertices: their point on the bone, the node there and its backbone bin.
@@ -1090,6 +1091,38 @@ void SkeletonMirror::refine_centre_planes(const MatX3d& V, const std::vector<int
   for (std::size_t k = 0; starts == 2 && k < nb; ++k)
     if (all[nb + k].valid && (!fits[k].valid || all[nb + k].cost < fits[k].cost))
       fits[k] = all[nb + k];
+  // The rounds settle in the nearest minimum. TOSCA victoria1's pelvis is turned against her
+  // chest, and from the limbs' planes its bins ended 14-15° from the ground truth's plane at
+  // twice the trimmed residual (162 against 81). So each bin starts once more from its plane
+  // turned about the backbone's axis, by the turn (of ±k · spin_deg) whose plane fits best
+  // as it stands, and keeps what the rounds reach from there when that fits better. The
+  // start's own residual decides nothing: from the turned planes it was higher than the
+  // settled one on every bin measured, and lower after the rounds on victoria1's last two.
+  if (spin_steps > 0 && spin_deg > 0)
+    detail::parallel_for(nb, threads, [&](std::size_t k) {
+      if (!fits[k].valid || !fit_wanted[k]) return;
+      const std::vector<PlaneMember>& M = members[k];
+      const Vec3 w = fits[k].normal;
+      Vec3 axis = Vec3::Zero();  // the backbone's direction over the bin, off the normal
+      for (const PlaneMember& m : M) {
+        const Vec3& t = node_tangent_[m.node];
+        axis += t.dot(axis) < 0 ? Vec3(-t) : t;
+      }
+      axis -= axis.dot(w) * w;
+      if (axis.norm() < 1e-9) return;
+      axis.normalize();
+      double start_cost = std::numeric_limits<double>::infinity();
+      Vec3 start = w;
+      for (int j = -spin_steps; j <= spin_steps; ++j) {
+        if (j == 0) continue;
+        const Vec3 n = Eigen::AngleAxisd(j * spin_deg * kPi / 180.0, axis) * w;
+        const double cost = fit_mirror_plane(V, M, tree, n, 0.0, 1, 180.0).cost;  // as it stands
+        if (cost < start_cost) start_cost = cost, start = n;
+      }
+      const PlaneFit spun = fit_mirror_plane(V, M, tree, start, 0.0, rounds, max_turn_deg);
+      if (spun.cost < fits[k].cost)
+        fits[k].normal = spun.normal, fits[k].offset = spun.offset, fits[k].cost = spun.cost;
+    });
   std::vector<Vec3> bin_normal(nb, Vec3::Zero());
   std::vector<double> bin_offset(nb, 0.0);
   for (std::size_t k = 0; k < nb; ++k)

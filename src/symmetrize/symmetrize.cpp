@@ -728,12 +728,15 @@ static SymmetrizeResult symmetrize_with(const SurfaceMesh& mesh, const SkeletonG
       opt.chain_end_rounds < 0 || !(opt.chain_end_ratio >= 0 && opt.chain_end_ratio < 1) ||
       !(opt.chain_end_min_gain >= 0 && opt.chain_end_min_gain < 1) ||
       !(opt.central_branch_ratio >= 0 && std::isfinite(opt.central_branch_ratio)) ||
-      !(opt.max_involution_violation >= 0 && opt.max_involution_violation <= 1))
+      !(opt.max_involution_violation >= 0 && opt.max_involution_violation <= 1) ||
+      opt.centre_plane_spin_steps < 0 ||
+      !(opt.centre_plane_spin_deg > 0 && opt.centre_plane_spin_deg < 90))
     throw InvalidInput(
         "symmetrize: neighbours, thickness_bins and pairing_rounds must be >= 1, bone_tolerance, "
         "wide_pairing_rounds, augmenting_path_pairs, chain_shift_steps and chain_end_rounds >= 0, "
         "chain_shift_max in [0, 0.5), chain_end_ratio and chain_end_min_gain in [0, 1), "
-        "central_branch_ratio finite and >= 0, max_involution_violation in [0, 1]");
+        "central_branch_ratio finite and >= 0, max_involution_violation in [0, 1], "
+        "centre_plane_spin_steps >= 0, centre_plane_spin_deg in (0, 90)");
   if (opt.remove_unused) {
     // Remove first, then average the trimmed shape (ids from here on are the trimmed ones).
     Stopwatch unused_clock;
@@ -974,7 +977,8 @@ static SymmetrizeResult symmetrize_with(const SurfaceMesh& mesh, const SkeletonG
     if (opt.centre_plane_rounds > 0)
       mirror.refine_centre_planes(VS, w.heaviest, opt.centre_plane_bins, opt.centre_plane_rounds,
                                   opt.centre_plane_max_turn_deg, opt.centre_plane_root_fraction,
-                                  opt.centre_plane_max_vertices, opt.threads);
+                                  opt.centre_plane_max_vertices, opt.threads, nullptr,
+                                  opt.centre_plane_spin_steps, opt.centre_plane_spin_deg);
     if (opt.end_plane_steps > 1)
       mirror.refine_end_planes(VS, w.heaviest, opt.end_plane_steps, opt.end_plane_min_gain,
                                opt.end_plane_near_best, opt.centre_plane_max_vertices, opt.threads);

@@ -47,12 +47,13 @@ TEST_CASE("refine_symmetric_map rejects maps that do not fit the mesh", "[symmet
 
 TEST_CASE("TOSCA: the geodesic refinement brings the symmetric map closer to the ground truth",
           "[symmetrize][map-refinement][tosca]") {
-  // Measured 2026-12-24 with 96 landmark pairs (docs/symmetrize.md): david1 85.9 → 92.2%,
-  // victoria1 84.9 → 87.5%, cat1 94.1 → 95.9% within 0.05; involution violations 2.8%, 3.5%,
-  // 3.1%. david1 is one of the two TOSCA shapes below issue #4's 90% without the refinement;
-  // with it, it must reach that. The output shape does not depend on the map's refinement.
+  // Measured 2026-12-24 with 96 landmark pairs and the torso planes' turned starts
+  // (docs/symmetrize.md): david1 86.1 → 90.7%, victoria1 88.7 → 90.7%, cat1 94.3 → 95.7%
+  // within 0.05; involution violations 2.9%, 3.6%, 3.1%. david1 and victoria1 are the two
+  // TOSCA shapes below issue #4's 90% without the refinement; with it, they must reach that.
+  // The output shape does not depend on the map's refinement.
   for (const auto& [shape, gain, least] : std::vector<std::tuple<std::string, double, double>>{
-           {"david1", 0.05, 0.90}, {"victoria1", 0.02, 0.0}, {"cat1", 0.01, 0.0}}) {
+           {"david1", 0.04, 0.90}, {"victoria1", 0.015, 0.90}, {"cat1", 0.01, 0.0}}) {
     INFO(shape);
     const std::string base = shared_data("meshes/tosca_5k/" + shape);
     const SurfaceMesh mesh = read_mesh(base + ".off");

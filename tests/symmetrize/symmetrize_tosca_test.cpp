@@ -113,7 +113,8 @@ TEST_CASE("TOSCA: the symmetric map against ground-truth mirror pairs", "[symmet
   // issue's 90%: david1 85.0%, victoria1 84.9% (81.5% and 83.2% before limb roots got the
   // torso's plane and hands a rigid refinement, 75.0% and 83.2% before the backbone's ends got
   // planes of their own). This asserts the 90% where it holds, the others a little below what
-  // they reach, and a near-involution.
+  // they reach, and a near-involution. victoria1: 88.7% since the torso planes' turned starts
+  // (2026-12-24; 84.9% before).
   for (const auto& [shape, within] :
        std::vector<std::pair<std::string, double>>{{"david0", 0.9},
                                                    {"michael0", 0.9},
@@ -127,7 +128,7 @@ TEST_CASE("TOSCA: the symmetric map against ground-truth mirror pairs", "[symmet
                                                    {"wolf1", 0.9},
                                                    {"wolf0", 0.9},
                                                    {"david1", 0.83},
-                                                   {"victoria1", 0.83},
+                                                   {"victoria1", 0.87},
                                                    // The non-isometric subset (900 pairs each;
                                                    // 2026-12-24: 99.0%, 97.2%, 70.8%).
                                                    {"8_man_01", 0.9},

@@ -48,10 +48,16 @@ class SkeletonMirror {
   ///        are interpolated from are fitted: those nodes get the planes (up to the normal's
   ///        sign, which no reflection depends on) of the full refinement, other nodes keep
   ///        their planes unless both of theirs were fitted
+  /// \param spin_steps, spin_deg then, per bin, the fit started again from its plane turned
+  ///        about the backbone's axis by ±k · spin_deg (k = 1..spin_steps; the start of these
+  ///        with the smallest trimmed residual), kept when it ends with a smaller one: the
+  ///        rounds settle in the nearest minimum, and a pelvis turned against the chest
+  ///        (TOSCA victoria1) is not reached from the limbs' planes (0 = none)
   void refine_centre_planes(const MatX3d& V, const std::vector<int>& vertex_bone, int bins,
                             int rounds, double max_turn_deg, double root_fraction,
                             int max_bin_vertices = 0, int threads = 0,
-                            const std::vector<char>* needed_nodes = nullptr);
+                            const std::vector<char>* needed_nodes = nullptr, int spin_steps = 0,
+                            double spin_deg = 15.0);
 
   /// Turns the mirror plane of each end of the backbone beyond the outermost limb joins (a
   /// head on its neck, a tail) about that end's axis, to where it fits the end's own surface.

@@ -147,6 +147,15 @@ struct SymmetrizeOptions {
   /// Second start of the refinement from the limb roots' surface (inner quarter of the chains;
   /// 0 = off): a posed quadruped's limbs tilt the skeleton estimate by 14–22°.
   double centre_plane_root_fraction = 0.25;
+  /// Then each bin's fit starts once more from its plane turned about the backbone's axis by
+  /// ±k · `centre_plane_spin_deg` (k = 1..steps; the turned plane that fits best as it
+  /// stands), and keeps the result when it fits better (0 steps = off): the rounds settle in
+  /// the nearest minimum, and TOSCA victoria1's pelvis, turned against her chest, is not
+  /// reached from the limbs' planes. Measured (docs/symmetrize.md, "Torso planes turned about
+  /// the backbone"): TOSCA 5k mean 94.70 → 94.98%, victoria1 84.9 → 88.7%, with
+  /// `refine_map` 96.80 → 96.91% and all 13 at ≥ 90% (victoria1 87.5 → 90.7%).
+  int centre_plane_spin_steps = 2;
+  double centre_plane_spin_deg = 15.0;
   /// The planes of the backbone's ends beyond the outermost limb joins (a head, a tail),
   /// turned about the end's axis to fit its own surface (`SkeletonMirror::refine_end_planes`):
   /// planes searched (0 = none), the gain over the current ones needed to change them, and
