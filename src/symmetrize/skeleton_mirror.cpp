@@ -1096,8 +1096,8 @@ void SkeletonMirror::refine_centre_planes(const MatX3d& V, const std::vector<int
   // twice the trimmed residual (162 against 81). So each bin starts once more from its plane
   // turned about the backbone's axis, by the turn (of ±k · spin_deg) whose plane fits best
   // as it stands, and keeps what the rounds reach from there when that fits better. The
-  // start's own residual decides nothing: from the turned planes it was higher than the
-  // settled one on every bin measured, and lower after the rounds on victoria1's last two.
+  // rounds run whatever the start's own residual: it was higher than the settled one on every
+  // bin measured, and lower after the rounds on victoria1's last two.
   if (spin_steps > 0 && spin_deg > 0)
     detail::parallel_for(nb, threads, [&](std::size_t k) {
       if (!fits[k].valid || !fit_wanted[k]) return;
