@@ -605,9 +605,10 @@ class MirrorPairing {
 
   // Candidate pairs among the vertices left over so far, each among its K · 2^wide nearest
   // left-over images (`first`: the constructor's first round, which also records each
-  // vertex's best one-way candidate; wide > 0: plausible partners only). `saturated`: some
-  // vertex had all its k neighbours within max_offset.
-  std::vector<PairCandidate> candidates(bool first, int wide, int threads, bool& saturated) {
+  // vertex's best one-way candidate; wide > 0: plausible partners only). `saturated`, if
+  // given: whether some vertex had all its k neighbours within max_offset.
+  std::vector<PairCandidate> candidates(bool first, int wide, int threads,
+                                        bool* saturated = nullptr) {
     const detail::PointTree tree(VR_, open_);
     const std::size_t k = static_cast<std::size_t>(opt_.neighbours) << std::min(wide, 20);
     const double max_offset = max_offset_;
@@ -639,8 +640,9 @@ class MirrorPairing {
         }
       }
     });
-    saturated =
-        std::find(chunk_saturated.begin(), chunk_saturated.end(), 1) != chunk_saturated.end();
+    if (saturated)
+      *saturated =
+          std::find(chunk_saturated.begin(), chunk_saturated.end(), 1) != chunk_saturated.end();
     std::vector<PairCandidate> all;
     for (const auto& f : found) all.insert(all.end(), f.begin(), f.end());
     return all;
@@ -662,7 +664,7 @@ class MirrorPairing {
   long run_round(bool first, int wide, int threads) {
     if (open_.size() < 2) return 0;
     bool saturated = false;
-    greedy_matching(candidates(first, wide, threads, saturated), done_, sym_, threads);
+    greedy_matching(candidates(first, wide, threads, &saturated), done_, sym_, threads);
     const long paired = close_paired();
     return wide > 0 && saturated ? -paired - 1 : paired;
   }
@@ -676,8 +678,7 @@ class MirrorPairing {
   void pair_surplus(std::size_t allowed, int threads) {
     auto ix = [](int v) { return static_cast<std::size_t>(v); };
     while (open_.size() > allowed && open_.size() >= 2) {
-      bool saturated = false;
-      std::vector<PairCandidate> cand = candidates(false, 0, threads, saturated);
+      std::vector<PairCandidate> cand = candidates(false, 0, threads);
       std::sort(cand.begin(), cand.end(), key_less);
       // The cheapest candidate of all finds both its vertices free: every pass pairs one.
       std::size_t open = open_.size();
