@@ -547,7 +547,8 @@ bool SkeletonMirror::reflect_across_node(int node, const Vec3& x, Vec3& image,
 }
 
 bool SkeletonMirror::reflect_limb_root(const Vec3& x, int bone, double max_ratio, Vec3& image,
-                                       Eigen::Matrix3d* linear) const {
+                                       Eigen::Matrix3d* linear, int* chain_out,
+                                       double* ratio_out) const {
   if (bone < 0 || !(max_ratio > 0)) return false;
   const SkeletonGraph& g = *g_;
   const SkeletonCorrespondence& c = *c_;
@@ -561,8 +562,11 @@ bool SkeletonMirror::reflect_limb_root(const Vec3& x, int bone, double max_ratio
   const int n = b.nodes[static_cast<std::size_t>(bp.segment)];
   if (c.node_chain[n] != chain || c.node_ratio[n] > max_ratio) return false;
   const MatchedChain& ch = c.chains[static_cast<std::size_t>(chain)];
-  return reflect_across_node(role == NodeRole::SideA ? ch.a[0] : ch.b[0], x, image,
-                             linear);  // a centre node
+  if (!reflect_across_node(role == NodeRole::SideA ? ch.a[0] : ch.b[0], x, image, linear))
+    return false;  // a centre node without a plane
+  if (chain_out) *chain_out = chain;
+  if (ratio_out) *ratio_out = c.node_ratio[n];
+  return true;
 }
 
 int SkeletonMirror::adoption(int node) const {

@@ -1,6 +1,7 @@
 #include "skelsym/symmetrize/symmetrize.h"
 
 #include <algorithm>
+#include <array>
 #include <cassert>
 #include <cmath>
 #include <future>
@@ -440,6 +441,8 @@ class MirrorPairing {
       pair_surplus(static_cast<std::size_t>(opt_.max_involution_violation *
                                             static_cast<double>(sym_.size())),
                    threads);
+    swap_pairs(opt_.pair_swap_rounds);
+    release_far_pairs(std::min(opt_.far_pair_release, opt_.max_involution_violation));
     return completed();
   }
 
@@ -664,9 +667,130 @@ class MirrorPairing {
   long run_round(bool first, int wide, int threads) {
     if (open_.size() < 2) return 0;
     bool saturated = false;
-    greedy_matching(candidates(first, wide, threads, &saturated), done_, sym_, threads);
+    std::vector<PairCandidate> cand = candidates(first, wide, threads, &saturated);
+    greedy_matching(cand, done_, sym_, threads);
+    if (first && opt_.pair_swap_rounds > 0) first_candidates_ = std::move(cand);
     const long paired = close_paired();
     return wide > 0 && saturated ? -paired - 1 : paired;
+  }
+
+  // The greedy matching takes the cheapest pairs first, and a vertex whose good partners are
+  // gone by its turn takes a worse one: its partner lay 2-3 edges from its image for a tenth
+  // of TOSCA david1's vertices, against under one edge for the nearest vertex to the image.
+  // So two pairs {i, j} and {k, l} become {i, k} and {j, l} wherever that lowers their summed
+  // two-way cost (a 2-opt move on the matching; it keeps every pair a pair, so the map stays
+  // as much of an involution as it was, and never makes more pairs implausible). k runs over
+  // i's candidates of the first round. A round visits every vertex whose pair or whose
+  // candidates' pairs changed in the one before; at most `rounds` rounds, in vertex order (the
+  // same result for any thread count).
+  void swap_pairs(int rounds) {
+    if (rounds <= 0 || first_candidates_.empty()) return;
+    auto ix = [](int v) { return static_cast<std::size_t>(v); };
+    const std::size_t nv = sym_.size();
+    std::vector<int> start(nv + 1, 0);  // i's candidates: to[start[i] .. start[i + 1])
+    for (const PairCandidate& c : first_candidates_)
+      if (c.i != c.k) ++start[ix(c.i) + 1], ++start[ix(c.k) + 1];
+    for (std::size_t v = 0; v < nv; ++v) start[v + 1] += start[v];
+    std::vector<int> to(ix(start[nv]));
+    std::vector<double> to_cost(to.size());
+    {
+      std::vector<int> fill(start.begin(), start.end() - 1);
+      for (const PairCandidate& c : first_candidates_) {
+        if (c.i == c.k) continue;
+        to_cost[ix(fill[ix(c.i)])] = c.cost, to[ix(fill[ix(c.i)]++)] = c.k;
+        to_cost[ix(fill[ix(c.k)])] = c.cost, to[ix(fill[ix(c.k)]++)] = c.i;
+      }
+    }
+    auto two_way = [&](int a, int b) { return cost(a, b) + cost(b, a); };
+    auto implausible = [&](int a, int b) { return plausible(a, b) ? 0 : 1; };
+    std::vector<double> pair_cost(nv, 0.0);  // two_way(v, sym_[v]), kept up to date
+    for (const int v : mirrored_)
+      if (done_[ix(v)]) pair_cost[ix(v)] = two_way(v, sym_[ix(v)]);
+    std::vector<char> dirty(nv, 0), next(nv, 0);
+    for (const int i : mirrored_) dirty[ix(i)] = 1;
+    for (int round = 0; round < rounds; ++round) {
+      bool swapped = false;
+      std::fill(next.begin(), next.end(), 0);
+      for (const int i : mirrored_) {
+        if (!dirty[ix(i)] || !done_[ix(i)]) continue;
+        const int j = sym_[ix(i)];
+        if (j == i) continue;  // on the mirror plane: its own partner
+        const double cij = pair_cost[ix(i)];
+        double best_gain = 0.0;
+        int best_k = -1;
+        for (int a = start[ix(i)]; a < start[ix(i) + 1]; ++a) {
+          const int k = to[ix(a)];
+          if (k == j || !done_[ix(k)]) continue;
+          const int l = sym_[ix(k)];
+          if (l == k || l == i || l == j) continue;
+          const double gain = cij + pair_cost[ix(k)] - to_cost[ix(a)] - two_way(j, l);
+          if (gain > best_gain &&
+              implausible(i, k) + implausible(j, l) <= implausible(i, j) + implausible(k, l))
+            best_gain = gain, best_k = k;
+        }
+        if (best_k < 0) continue;
+        const int k = best_k, l = sym_[ix(k)];
+        sym_[ix(i)] = k, sym_[ix(k)] = i, sym_[ix(j)] = l, sym_[ix(l)] = j;
+        pair_cost[ix(i)] = pair_cost[ix(k)] = two_way(i, k);
+        pair_cost[ix(j)] = pair_cost[ix(l)] = two_way(j, l);
+        swapped = true;
+        for (const int x : {i, j, k, l}) {
+          next[ix(x)] = 1;
+          for (int a = start[ix(x)]; a < start[ix(x) + 1]; ++a) next[ix(to[ix(a)])] = 1;
+        }
+      }
+      if (!swapped) break;
+      dirty.swap(next);
+    }
+  }
+
+  // A vertex whose partner lies more than `far_pair_edges` mean edge lengths from its mirror
+  // image is not paired with its mirror: the matching gave its partner away (TOSCA david1's
+  // thighs: of the pairs within 0.05 one way but not in the map, 47 of 84 lay 7 or more edges
+  // from their image). Such vertices, the farthest first, take their best one-way candidate
+  // instead (as a left-over does), while at most `budget` of the vertices are then not in
+  // mutual pairs; a vertex whose best one-way candidate is its partner is left as it is.
+  void release_far_pairs(double budget) {
+    if (!(budget > 0) || !(opt_.far_pair_edges >= 0)) return;
+    auto ix = [](int v) { return static_cast<std::size_t>(v); };
+    const std::size_t nv = sym_.size();
+    std::vector<int> m = completed();
+    // Who maps to whom, to update the count of vertices not in mutual pairs as m changes.
+    std::vector<std::vector<int>> into(nv);
+    for (std::size_t v = 0; v < nv; ++v) into[ix(m[v])].push_back(static_cast<int>(v));
+    auto lone = [&](int x) { return m[ix(m[ix(x)])] != x ? 1L : 0L; };
+    long count = 0;
+    for (std::size_t v = 0; v < nv; ++v) count += lone(static_cast<int>(v));
+    const long allowed = static_cast<long>(budget * static_cast<double>(nv));
+    std::vector<std::pair<double, int>> far;
+    for (const int i : mirrored_) {
+      const int j = sym_[ix(i)];
+      if (!done_[ix(i)] || j == i || best_[ix(i)] < 0 || best_[ix(i)] == j) continue;
+      const double d = (VS_.row(j) - VR_.row(i)).norm() / h_;
+      if (d > opt_.far_pair_edges) far.emplace_back(-d, i);
+    }
+    std::sort(far.begin(), far.end());  // farthest first, then by id
+    for (const auto& [minus_d, i] : far) {
+      const int b = best_[ix(i)];
+      // The vertices whose mutuality can change: i and those mapping to i.
+      std::vector<int> touched = into[ix(i)];
+      touched.push_back(i);
+      long before = 0, after = 0;
+      for (const int x : touched) before += lone(x);
+      const int old = m[ix(i)];
+      m[ix(i)] = b;
+      for (const int x : touched) after += lone(x);
+      if (count - before + after > allowed) {
+        m[ix(i)] = old;
+        break;
+      }
+      count += after - before;
+      auto& from_old = into[ix(old)];
+      from_old.erase(std::find(from_old.begin(), from_old.end(), i));
+      into[ix(b)].push_back(i);
+      done_[ix(i)] = 0;  // completed() gives it best_[i]
+      sym_[ix(i)] = i;
+    }
   }
 
   // Where one side has more vertices than the other (a longer or thicker limb), no involution
@@ -698,6 +822,7 @@ class MirrorPairing {
   const SymmetrizeOptions& opt_;
   std::vector<int> sym_, best_, mirrored_, open_, local_;
   std::vector<char> done_;
+  std::vector<PairCandidate> first_candidates_;  // the first round's, kept for swap_pairs
 };
 
 }  // namespace
@@ -731,13 +856,18 @@ static SymmetrizeResult symmetrize_with(const SurfaceMesh& mesh, const SkeletonG
       !(opt.central_branch_ratio >= 0 && std::isfinite(opt.central_branch_ratio)) ||
       !(opt.max_involution_violation >= 0 && opt.max_involution_violation <= 1) ||
       opt.centre_plane_spin_steps < 0 ||
-      !(opt.centre_plane_spin_deg > 0 && opt.centre_plane_spin_deg < 90))
+      !(opt.centre_plane_spin_deg > 0 && opt.centre_plane_spin_deg < 90) ||
+      opt.body_plane_limb_root_bands < 0 || opt.pair_swap_rounds < 0 ||
+      !(opt.far_pair_release >= 0 && opt.far_pair_release <= 1) ||
+      !(opt.far_pair_edges >= 0 && std::isfinite(opt.far_pair_edges)))
     throw InvalidInput(
         "symmetrize: neighbours, thickness_bins and pairing_rounds must be >= 1, bone_tolerance, "
         "wide_pairing_rounds, augmenting_path_pairs, chain_shift_steps and chain_end_rounds >= 0, "
         "chain_shift_max in [0, 0.5), chain_end_ratio and chain_end_min_gain in [0, 1), "
         "central_branch_ratio finite and >= 0, max_involution_violation in [0, 1], "
-        "centre_plane_spin_steps >= 0, centre_plane_spin_deg in (0, 90)");
+        "centre_plane_spin_steps >= 0, centre_plane_spin_deg in (0, 90), "
+        "body_plane_limb_root_bands and pair_swap_rounds >= 0, far_pair_release in [0, 1], "
+        "far_pair_edges finite and >= 0");
   if (opt.remove_unused) {
     // Remove first, then average the trimmed shape (ids from here on are the trimmed ones).
     Stopwatch unused_clock;
@@ -1011,29 +1141,68 @@ static SymmetrizeResult symmetrize_with(const SurfaceMesh& mesh, const SkeletonG
   auto gap = [&](const Vec3& p) {
     return (VS.row(surface_tree->nearest(p)).transpose() - p).norm();
   };
+  // A limb root's torso image, kept aside until its band's choice (below).
+  struct RootImage {
+    int band = -1;  // chain × bands + band; -1: not a candidate
+    double limb_gap = 0.0, torso_gap = 0.0;
+    Vec3 image = Vec3::Zero();
+    Eigen::Matrix3d M = Eigen::Matrix3d::Identity();
+  };
+  const int root_bands = opt.body_plane_limb_root_bands;
+  std::vector<RootImage> roots(root_bands > 0 ? static_cast<std::size_t>(nv) : 0);
   detail::parallel_chunks(static_cast<std::size_t>(nv), 1024, opt.threads, [&](std::size_t begin, std::size_t end) {
     for (int v = static_cast<int>(begin); v < static_cast<int>(end); ++v) {
       Vec3 image, body_image;
       Eigen::Matrix3d M, body_M;
       const Vec3 x = VS.row(v).transpose();
       const int bone = w.heaviest[v];
+      int chain = -1;
+      double ratio = 0.0;
       has_mirror[v] = mirror.reflect(x, bone, image, &M);
       if (has_mirror[v] && opt.body_plane_beyond_joins &&
           mirror.reflect_across_body(x, bone, body_image, &body_M)) {
         if (gap(body_image) < gap(image)) image = body_image, M = body_M;
-      } else if (has_mirror[v] &&
-                 mirror.reflect_limb_root(x, bone, opt.body_plane_limb_root, body_image, &body_M)) {
+      } else if (has_mirror[v] && mirror.reflect_limb_root(x, bone, opt.body_plane_limb_root,
+                                                           body_image, &body_M, &chain, &ratio)) {
         // Only onto the torso or the partner limb: a hand resting on the shoulder is not
         // the shoulder's image.
         const int near = surface_tree->nearest(body_image);
-        if (mirror.may_pair(bone, w.heaviest[static_cast<std::size_t>(near)]) &&
-            (VS.row(near).transpose() - body_image).norm() < gap(image))
-          image = body_image, M = body_M;
+        if (mirror.may_pair(bone, w.heaviest[static_cast<std::size_t>(near)])) {
+          const double torso_gap = (VS.row(near).transpose() - body_image).norm();
+          if (root_bands > 0) {
+            const int band = std::min(
+                root_bands - 1, static_cast<int>(root_bands * ratio / opt.body_plane_limb_root));
+            roots[static_cast<std::size_t>(v)] = {chain * root_bands + band, gap(image), torso_gap,
+                                                  body_image, body_M};
+          } else if (torso_gap < gap(image)) {
+            image = body_image, M = body_M;
+          }
+        }
       }
       VR.row(v) = image.transpose();
       NR.row(v) = (M * NS.row(v).transpose()).transpose();
     }
   });
+  // Per chain and band of chain ratio, one choice for all its root vertices: the image kind
+  // (limb frames or torso plane) whose images land nearer the surface on average. Chosen per
+  // vertex, neighbours took either, and on TOSCA victoria1's hips and david1's shoulders the
+  // mixture was worse than either alone (docs/symmetrize.md).
+  if (root_bands > 0) {
+    std::vector<std::array<double, 2>> sum(c.chains.size() * static_cast<std::size_t>(root_bands),
+                                           {0.0, 0.0});
+    for (const RootImage& ri : roots)
+      if (ri.band >= 0)
+        sum[static_cast<std::size_t>(ri.band)][0] += ri.limb_gap,
+            sum[static_cast<std::size_t>(ri.band)][1] += ri.torso_gap;
+    for (int v = 0; v < nv; ++v) {
+      const RootImage& ri = roots[static_cast<std::size_t>(v)];
+      if (ri.band < 0 ||
+          !(sum[static_cast<std::size_t>(ri.band)][1] < sum[static_cast<std::size_t>(ri.band)][0]))
+        continue;
+      VR.row(v) = ri.image.transpose();
+      NR.row(v) = (ri.M * NS.row(v).transpose()).transpose();
+    }
+  }
   const double max_offset = skeleton.normalization.length_from_unit(opt.max_offset);
   MirrorPairing pairing(VS, NS, VR, NR, has_mirror, mean_edge_length(VS, F), max_offset, opt);
   const std::vector<int>& local_map = pairing.local();

@@ -319,6 +319,8 @@ TEST_CASE(
   // the left ones: no involution of plausible pairs exists. Left alone (a fraction of 1), the
   // surplus stays one way (measured 5.0-5.9% on these two); by default it is paired among
   // itself until 5% are left, at 0 until none is. The output shape does not depend on it.
+  // The pair swaps and the far pairs' release, which come after and move other pairs too, are
+  // off here: this is the surplus pairing's own property (they have tests of their own).
   for (const bool quadruped : {false, true}) {
     FigureOptions fo = quadruped ? quadruped_preset(2) : human_preset(2);
     fo.length_asymmetry = 0.2, fo.thickness_asymmetry = 0.2;
@@ -331,6 +333,8 @@ TEST_CASE(
     auto run = [&](double fraction) {
       SymmetrizeOptions o;
       o.max_involution_violation = fraction;
+      o.pair_swap_rounds = 0;
+      o.far_pair_release = 0;
       return symmetrize(f.mesh, b.skeleton, b.path, b.pairs, o);
     };
     const SymmetrizeResult loose = run(1.0), capped = run(0.05), full = run(0.0);

@@ -3,6 +3,7 @@
 // docs/benchmarks.md.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <functional>
@@ -114,7 +115,9 @@ TEST_CASE("TOSCA: the symmetric map against ground-truth mirror pairs", "[symmet
   // torso's plane and hands a rigid refinement, 75.0% and 83.2% before the backbone's ends got
   // planes of their own). This asserts the 90% where it holds, the others a little below what
   // they reach, and a near-involution. victoria1: 88.7% since the torso planes' turned starts
-  // (2026-12-24; 84.9% before).
+  // (2026-12-24; 84.9% before). Since the limb-root bands, the pair swaps and the far pairs'
+  // release (2026-12-24, session 23): all 13 isometric shapes at 90% or more (david1 91.2%,
+  // victoria1 92.2%; mean 95.0 → 96.9%).
   for (const auto& [shape, within] :
        std::vector<std::pair<std::string, double>>{{"david0", 0.9},
                                                    {"michael0", 0.9},
@@ -127,10 +130,10 @@ TEST_CASE("TOSCA: the symmetric map against ground-truth mirror pairs", "[symmet
                                                    {"horse5", 0.9},
                                                    {"wolf1", 0.9},
                                                    {"wolf0", 0.9},
-                                                   {"david1", 0.83},
-                                                   {"victoria1", 0.87},
+                                                   {"david1", 0.9},
+                                                   {"victoria1", 0.9},
                                                    // The non-isometric subset (900 pairs each;
-                                                   // 2026-12-24: 99.0%, 97.2%, 70.8%).
+                                                   // 2026-12-24: 99.1%, 97.7%, 71.7%).
                                                    {"8_man_01", 0.9},
                                                    {"8_woman_01", 0.9},
                                                    {"8_gorilla_01", 0.68}}) {
@@ -183,15 +186,34 @@ TEST_CASE("TOSCA: shoulders and hips take the torso's plane where it lands on th
     CHECK(with_root.fraction_within >= frames.fraction_within + 0.01);
     CHECK(violation <= 0.05);
   }
+  // Chosen per vertex, neighbours took either image and the mixture fitted worse than either
+  // alone; now one choice per chain and band of the root region (measured 2026-12-24, session
+  // 23, 10 rounds of swaps: david1 90.6 → 91.2%, victoria1 91.8 → 92.0%; before the pair swaps and
+  // the far pairs' release 86.1 → 86.7% and 88.7 → 89.4%).
+  SymmetrizeOptions per_vertex;
+  per_vertex.body_plane_limb_root_bands = 0;
+  double gain = 0;
+  for (const char* shape : {"david1", "victoria1"}) {
+    const ToscaChain chain(shape);
+    double v_bands = 0, v_vertex = 0;
+    const double bands = chain.score(&v_bands).fraction_within;
+    const double vertex = chain.score(&v_vertex, per_vertex).fraction_within;
+    INFO(shape << ": per vertex " << 100 * vertex << "%, per band " << 100 * bands << "%");
+    CHECK(bands >= vertex);
+    gain += bands - vertex;
+  }
+  CHECK(gain >= 0.005);
 }
 
-TEST_CASE("TOSCA: --plausible-map reports no far partners, and a better map",
-          "[symmetrize][tosca]") {
+TEST_CASE("TOSCA: --plausible-map reports no far partners", "[symmetrize][tosca]") {
   // The local pairing rounds pair left-overs with the nearest left-over images however far:
   // on david1 6.3% of the vertices had a reported partner whose image lay beyond max_offset
   // (on victoria1 a block of a foot's vertices was paired with itself). With plausible_map those
   // pairs are undone and their vertices keep their nearest mirror image (measured 2026-12-23: 85.9
-  // → 87.6% within 0.05, involution violation 0.7 → 3.6%, the output shape the same).
+  // → 87.6% within 0.05, involution violation 0.7 → 3.6%, the output shape the same). Since the
+  // pair swaps and the far pairs' release (2026-12-24, session 23) the default map is the
+  // better one (91.2% against 89.8%, with 2.9% far partners left in it): plausible_map is for
+  // a map without far partners, not for a higher score.
   const ToscaChain david1("david1");
   const SymmetrizeResult r = symmetrize(david1.mesh, david1.backbone.skeleton, david1.backbone.path,
                                         david1.backbone.pairs);
@@ -207,10 +229,54 @@ TEST_CASE("TOSCA: --plausible-map reports no far partners, and a better map",
        << "%, involution violation " << 100 * r.involution_violation << "% -> "
        << 100 * p.involution_violation << "%");
   CHECK(p.mesh.V == r.mesh.V);
-  CHECK(r.implausible_partners > 0.03);
+  CHECK(r.implausible_partners > 0.02);
   CHECK(p.implausible_partners < 0.1 * r.implausible_partners);
-  CHECK(sp.fraction_within >= s.fraction_within + 0.01);
+  CHECK(sp.fraction_within >= s.fraction_within - 0.02);
   CHECK(p.involution_violation <= 0.05);
+}
+
+TEST_CASE("TOSCA: pair swaps and released far pairs bring the map closer to the ground truth",
+          "[symmetrize][tosca]") {
+  // The greedy matching takes the cheapest pairs first, and a vertex whose good partners are
+  // gone by its turn takes a worse one. Measured 2026-12-24 (session 23) on the 13 isometric
+  // shapes, mean within 0.05: 95.1% greedy only, 96.2% with the swaps, 96.9% with the far
+  // pairs' release as well; david1 86.7 / 89.8 / 91.2%, victoria1 89.4 / 90.7 / 92.2%
+  // (2 rounds of swaps, the default).
+  for (const char* shape : {"david1", "victoria1", "horse5"}) {
+    INFO(shape);
+    const ToscaChain chain(shape);
+    SymmetrizeOptions greedy, swapped;
+    greedy.pair_swap_rounds = 0;
+    greedy.far_pair_release = swapped.far_pair_release = 0;
+    const SymmetrizeResult g = chain.run(greedy), w = chain.run(swapped), d = chain.run();
+    const double sg =
+        score_symmetric_map(g.mesh, g.symmetric_map, chain.ground_truth).fraction_within;
+    const double sw =
+        score_symmetric_map(w.mesh, w.symmetric_map, chain.ground_truth).fraction_within;
+    const double sd =
+        score_symmetric_map(d.mesh, d.symmetric_map, chain.ground_truth).fraction_within;
+    WARN(shape << ": " << 100 * sg << "% -> " << 100 * sw << "% (swaps) -> " << 100 * sd
+               << "% (released), not mutual " << 100 * g.involution_violation << "% / "
+               << 100 * w.involution_violation << "% / " << 100 * d.involution_violation << "%");
+    // The map only: the averaging's targets come from the local rounds, before either.
+    CHECK(w.mesh.V == g.mesh.V);
+    CHECK(d.mesh.V == g.mesh.V);
+    // A swap keeps every pair a pair.
+    CHECK(w.involution_violation == g.involution_violation);
+    CHECK(w.implausible_partners <= g.implausible_partners);
+    CHECK(sw >= sg + 0.01);
+    // The release spends at most its 3% on vertices left one way.
+    CHECK(d.involution_violation <= std::max(0.03, w.involution_violation) + 1e-12);
+    CHECK(d.involution_violation > w.involution_violation);
+    CHECK(sd >= sw + 0.005);
+    CHECK(sd >= 0.9);
+  }
+  // Never beyond max_involution_violation: with 0, a full involution still.
+  const ToscaChain david1("david1");
+  SymmetrizeOptions full;
+  full.max_involution_violation = 0;
+  const SymmetrizeResult f = david1.run(full);
+  CHECK(f.involution_violation * f.mesh.num_vertices() <= 1.0);
 }
 
 TEST_CASE("TOSCA evaluation, all shapes (report)", "[.tosca-eval]") {
@@ -256,9 +322,19 @@ TEST_CASE("KIDS: the symmetric map is a near-involution that agrees with the gro
   const std::vector<int> gt = read_tosca_full_sym(shared_data("meshes/kids/sym.txt"), mesh.num_vertices());
   const SkeletonExtractionResult sk = extract_skeleton(mesh);
   const BackboneResult b = detect_backbone(sk.skeleton, BackboneOptions::recommended());
-  const SymmetrizeResult r = symmetrize(mesh, b.skeleton, b.path, b.pairs);
+  const SymmetrizeResult d = symmetrize(mesh, b.skeleton, b.path, b.pairs);
+  const SymmetryMapScore sd = score_symmetric_map(d.mesh, d.symmetric_map, pairs_from_map(gt, 10));
+  WARN("KIDS: " << 100 * sd.fraction_within << "% within 0.05, involution violation "
+                << 100 * d.involution_violation << "%");
+  CHECK(involution_violation(d.symmetric_map) == Approx(d.involution_violation));
+  CHECK(d.involution_violation <= 0.05);
+  CHECK(sd.fraction_within >= 0.89);  // 90.2% (2026-12-24, session 23)
+  // What the pairing rounds themselves leave over, before the far pairs' release spends its
+  // 3% (it spends them all here): the rest of this test.
+  SymmetrizeOptions kept;
+  kept.far_pair_release = 0;
+  const SymmetrizeResult r = symmetrize(mesh, b.skeleton, b.path, b.pairs, kept);
   const SymmetryMapScore s = score_symmetric_map(r.mesh, r.symmetric_map, pairs_from_map(gt, 10));
-  WARN("KIDS: " << 100 * s.fraction_within << "% within 0.05, involution violation " << 100 * r.involution_violation << "%");
   CHECK(involution_violation(r.symmetric_map) == Approx(r.involution_violation));
   CHECK(r.involution_violation <= 0.05);
   // 89.4% (88.0% before the chain ends' rigid refinement, 87.0% before the backbone's ends
@@ -266,7 +342,7 @@ TEST_CASE("KIDS: the symmetric map is a near-involution that agrees with the gro
   CHECK(s.fraction_within >= 0.87);
   // The wide rounds and the augmenting paths complete the reported map only: the averaging's
   // targets, and so the output shape, are those of the local rounds.
-  SymmetrizeOptions local;
+  SymmetrizeOptions local = kept;
   local.wide_pairing_rounds = 0;
   local.augmenting_path_pairs = 0;
   const SymmetrizeResult l = symmetrize(mesh, b.skeleton, b.path, b.pairs, local);
@@ -274,7 +350,7 @@ TEST_CASE("KIDS: the symmetric map is a near-involution that agrees with the gro
   CHECK(l.involution_violation > r.involution_violation);
   // The augmenting paths pair a quarter of what the wide rounds leave over (4.1% → 2.8%)
   // and move the pairs along them by a vertex or two: the score stays (87.0% → 86.7%).
-  SymmetrizeOptions wide;
+  SymmetrizeOptions wide = kept;
   wide.augmenting_path_pairs = 0;
   const SymmetrizeResult w = symmetrize(mesh, b.skeleton, b.path, b.pairs, wide);
   const SymmetryMapScore sw = score_symmetric_map(w.mesh, w.symmetric_map, pairs_from_map(gt, 10));
@@ -321,10 +397,13 @@ TEST_CASE("TOSCA michael1: hands get a rigid refinement onto their partner",
   // the hands' trimmed mean distance 0.41 → 0.33, 266 of them left over, violation 2.22 →
   // 1.60%, 80.9 → 81.3% within 0.05).
   const ToscaChain michael1("meshes/tosca_full/michael1.off", "meshes/tosca_full/michael.sym");
-  SymmetrizeOptions rigid_chains;
+  // The mutual pairs are compared before the far pairs' release, which spends its 3% on both.
+  SymmetrizeOptions kept;
+  kept.far_pair_release = 0;
+  SymmetrizeOptions rigid_chains = kept;
   rigid_chains.chain_end_rounds = 0;
   double violation = 0, violation_without = 0;
-  const SymmetryMapScore s = michael1.score(&violation);
+  const SymmetryMapScore s = michael1.score(&violation, kept);
   const SymmetryMapScore s0 = michael1.score(&violation_without, rigid_chains);
   WARN("michael1: violation " << 100 * violation_without << "% -> " << 100 * violation
                               << "%, within 0.05 " << 100 * s0.fraction_within << "% -> "

@@ -168,6 +168,21 @@ assert bad <= 1 and abs(p["involution_violation"] - bad / len(s)) < 1e-12, (bad,
 assert p["options"]["max_involution_violation"] == 0 and d["options"]["max_involution_violation"] == 0.05, d["options"]
 assert d["involution_violation"] <= 0.05 and p["options"]["plausible_map"] is False
 PY
+# Far pairs kept as they are: the same mesh, no more vertices without a mutual partner than by
+# default, and the report's options say so.
+expect 0 "--far-pair-release 0" -- "$tool" "$mesh" -o "$work/fr.off" --report "$work/fr.json" --far-pair-release 0 -q
+cmp -s "$work/fr.off" "$work/out1.off" && passes=$((passes+1)) || { echo "FAIL --far-pair-release changed the mesh"; fails=$((fails+1)); }
+python3 - "$work" <<'PY' && passes=$((passes+1)) || fails=$((fails+1))
+import json, os, sys
+p = json.load(open(os.path.join(sys.argv[1], "fr.json")))
+d = json.load(open(os.path.join(sys.argv[1], "r1.json")))
+assert p["options"]["far_pair_release"] == 0 and d["options"]["far_pair_release"] == 0.03, d["options"]
+assert d["options"]["pair_swap_rounds"] == 2 and d["options"]["far_pair_edges"] == 2, d["options"]
+assert d["options"]["body_plane_limb_root_bands"] == 4, d["options"]
+assert p["involution_violation"] <= d["involution_violation"] <= 0.05, (p["involution_violation"], d["involution_violation"])
+PY
+expect 1 "--far-pair-release in copy mode" -- "$tool" "$mesh" -o "$work/x.off" --mode copy --far-pair-release 0
+expect 2 "--far-pair-release above 1" -- "$tool" "$mesh" -o "$work/x.off" --far-pair-release 2
 expect 1 "--max-involution-violation in copy mode" -- "$tool" "$mesh" -o "$work/x.off" --mode copy --max-involution-violation 0
 expect 2 "--max-involution-violation above 1" -- "$tool" "$mesh" -o "$work/x.off" --max-involution-violation 1.5
 expect 2 "--max-involution-violation negative" -- "$tool" "$mesh" -o "$work/x.off" --max-involution-violation -0.1

@@ -107,6 +107,13 @@ int main(int argc, char** argv) {
                  "involution; 1 = never; ignored with --plausible-map, docs/symmetrize.md)")
       ->capture_default_str()
       ->check(CLI::Range(0.0, 1.0));
+  sg->add_option("--far-pair-release", opt.far_pair_release,
+                 "vertices whose reported partner lies more than 2 edges from their mirror image "
+                 "take their nearest image one way instead, the farthest first, while at most this "
+                 "fraction of the vertices is then without a mutual partner (never more than "
+                 "--max-involution-violation; 0 = off, docs/symmetrize.md)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 1.0));
   sg->add_option("--refine-map-max-vertices", opt.refine_map_max_vertices,
                  "the largest mesh --refine-map runs on (a warning above)")
       ->capture_default_str()
@@ -145,6 +152,8 @@ int main(int argc, char** argv) {
     if (copy && opt.plausible_map) throw InvalidInput("--plausible-map is for average mode");
     if (copy && app.count("--max-involution-violation") > 0)
       throw InvalidInput("--max-involution-violation is for average mode");
+    if (copy && app.count("--far-pair-release") > 0)
+      throw InvalidInput("--far-pair-release is for average mode");
     if (copy && app.count("--central-branch-ratio") > 0)
       throw InvalidInput("--central-branch-ratio is for average mode");
     if (!(eopt.rounds >= 1)) throw InvalidInput("--extrinsic-rounds must be at least 1");

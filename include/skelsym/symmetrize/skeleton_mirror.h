@@ -94,8 +94,11 @@ class SkeletonMirror {
   /// for other points. Such a point belongs to the torso as much as to the limb; the limb's
   /// frames turn with the limb's pose, the torso's plane does not, and a caller picks the
   /// image that lands on the surface (TOSCA david1's shoulders, docs/symmetrize.md).
+  /// \param chain, ratio if given and true is returned: the point's matched chain and its
+  ///        arc-length ratio on it
   bool reflect_limb_root(const Vec3& x, int bone, double max_ratio, Vec3& image,
-                         Eigen::Matrix3d* linear = nullptr) const;
+                         Eigen::Matrix3d* linear = nullptr, int* chain = nullptr,
+                         double* ratio = nullptr) const;
 
   /// Whether a point skinned to `other_bone` can be the mirror partner of one skinned to side
   /// bone `bone`: `other_bone` is a centre bone or on the same matched chain's other side.

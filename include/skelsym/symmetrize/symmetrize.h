@@ -95,6 +95,18 @@ struct SymmetrizeOptions {
   /// 3.5%, horse.ply 5.5% / 3.9%, libigl armadillo 6.4% / 4.3%, ground-truth scores within
   /// 0.3 points (docs/symmetrize.md).
   int augmenting_path_pairs = 32;
+  /// Rounds of pair swaps on the reported map, after the wide rounds: two pairs {i, j} and
+  /// {k, l} become {i, k} and {j, l} where that lowers their summed two-way cost (k among i's
+  /// K nearest images; 0 = off). The 13 isometric TOSCA shapes: mean 95.1 → 96.2% within
+  /// 0.05 (docs/symmetrize.md, "Pair swaps"). The output shape does not depend on it.
+  int pair_swap_rounds = 2;
+  /// After the swaps, vertices whose reported partner lies more than `far_pair_edges` mean
+  /// edge lengths from their mirror image take their best one-way candidate instead, the
+  /// farthest first, while at most `far_pair_release` of the vertices (and never more than
+  /// `max_involution_violation`) are then not in mutual pairs (0 = off). The output shape does
+  /// not depend on it (docs/symmetrize.md, "Far pairs released").
+  double far_pair_release = 0.03;
+  double far_pair_edges = 2.0;
   /// Last, for the reported map too, while more than this fraction of the vertices is left
   /// without a mutual partner, left-overs are paired with each other, the cheapest pairs
   /// first, however far (not with `plausible_map`). Where one side has more vertices (a
@@ -186,6 +198,11 @@ struct SymmetrizeOptions {
   /// vertex of a centre bone or of the partner chain (0 = only through the limb's frames;
   /// docs/symmetrize.md).
   double body_plane_limb_root = 0.2;
+  /// The root region [0, `body_plane_limb_root`) of each chain split into this many bands of
+  /// chain ratio; per chain and band, all root vertices take the torso plane's image or all
+  /// the limb's, whichever lands nearer the surface on average (0 = chosen per vertex;
+  /// docs/symmetrize.md).
+  int body_plane_limb_root_bands = 4;
   /// Per matched chain, search the twist of one side's frames about the chain's axis among
   /// this many angles, kept where it brings side A's mirrored vertices closer to side B's
   /// surface by more than `chain_twist_min_gain` (trimmed mean distance; 0 or 1 = off;
