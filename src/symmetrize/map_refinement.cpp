@@ -322,6 +322,7 @@ MapRefinementResult refine_symmetric_map(const SurfaceMesh& mesh, const std::vec
     });
   }
   std::vector<int> mate(nn, -1), best(map);
+  std::vector<Candidate> first_candidates;  // the first matching's, by increasing cost
   std::vector<double> best_cost(nn, std::numeric_limits<double>::infinity());
   // Candidates of the vertices `who` among those within `rings` of their search centre that
   // `allowed` accepts; `best` keeps each vertex's cheapest. With `allowed` (the left-overs'
@@ -364,6 +365,7 @@ MapRefinementResult refine_symmetric_map(const SurfaceMesh& mesh, const std::vec
     std::sort(all.begin(), all.end(), candidate_less);
     for (const Candidate& c : all)
       if (mate[c.i] < 0 && mate[c.k] < 0) mate[c.i] = c.k, mate[c.k] = c.i;
+    if (!leftover && opt.swap_rounds > 0) first_candidates = std::move(all);
   };
   // The rings are given for a mesh of `reference_vertices` vertices; a denser mesh gets as many
   // more as cover the same patch of surface (mean edge against that mesh's: 2A / (√3 n) is the
@@ -389,6 +391,63 @@ MapRefinementResult refine_symmetric_map(const SurfaceMesh& mesh, const std::vec
     if (mate[v] < 0) left.push_back(v), free[v] = 1;
   const std::vector<int> first_best = best;
   if (!left.empty() && out.leftover_rings > 0) match(left, out.leftover_rings, &free);
+  // Pair swaps (2-opt on the matching): {i, j}, {k, l} → {i, k}, {j, l} where that lowers the
+  // summed cost. The greedy matching takes the cheapest pairs first, and a vertex whose good
+  // partners are gone by its turn takes a worse one. k runs over i's `swap_candidates`
+  // cheapest candidates of the first matching; a round visits, in vertex order, the vertices
+  // whose pair or whose candidates' pairs changed in the round before (the same result for
+  // any thread count). Every pair stays a pair.
+  if (opt.swap_rounds > 0 && !first_candidates.empty()) {
+    const std::size_t per_vertex = static_cast<std::size_t>(std::max(1, opt.swap_candidates));
+    std::vector<int> start(nn + 1, 0), seen(nn, 0);
+    // first_candidates is sorted by cost: each vertex keeps its first `per_vertex`.
+    for (const Candidate& c : first_candidates) {
+      if (c.i == c.k) continue;
+      for (const int v : {c.i, c.k})
+        if (static_cast<std::size_t>(seen[v]) < per_vertex) ++seen[v], ++start[v + 1];
+    }
+    for (std::size_t v = 0; v < nn; ++v) start[v + 1] += start[v];
+    std::vector<int> to(static_cast<std::size_t>(start[nn]));
+    std::vector<double> to_cost(to.size());
+    std::vector<int> fill(start.begin(), start.end() - 1);
+    for (const Candidate& c : first_candidates) {
+      if (c.i == c.k) continue;
+      for (const auto& [v, w] : {std::pair<int, int>{c.i, c.k}, std::pair<int, int>{c.k, c.i}})
+        if (fill[v] < start[v + 1]) to_cost[fill[v]] = c.cost, to[fill[v]++] = w;
+    }
+    std::vector<double> pair_cost(nn, 0.0);
+    for (int v = 0; v < n; ++v)
+      if (mate[v] >= 0) pair_cost[v] = cost(v, mate[v]);
+    std::vector<char> dirty(nn, 1), next(nn, 0);
+    for (int round = 0; round < opt.swap_rounds; ++round) {
+      bool swapped = false;
+      std::fill(next.begin(), next.end(), 0);
+      for (int i = 0; i < n; ++i) {
+        const int j = mate[i];
+        if (!dirty[i] || j < 0 || j == i) continue;
+        double best_gain = 0.0;
+        int best_k = -1;
+        for (int a = start[i]; a < start[i + 1]; ++a) {
+          const int k = to[a], l = k == j ? -1 : mate[k];
+          if (l < 0 || l == k || l == i || l == j) continue;
+          const double gain = pair_cost[i] + pair_cost[k] - to_cost[a] - cost(j, l);
+          if (gain > best_gain) best_gain = gain, best_k = k;
+        }
+        if (best_k < 0) continue;
+        const int k = best_k, l = mate[k];
+        mate[i] = k, mate[k] = i, mate[j] = l, mate[l] = j;
+        pair_cost[i] = pair_cost[k] = cost(i, k);
+        pair_cost[j] = pair_cost[l] = cost(j, l);
+        swapped = true;
+        for (const int x : {i, j, k, l}) {
+          next[x] = 1;
+          for (int a = start[x]; a < start[x + 1]; ++a) next[to[a]] = 1;
+        }
+      }
+      if (!swapped) break;
+      dirty.swap(next);
+    }
+  }
   // Left-overs whose old partners are left over too keep their old pair.
   for (int v = 0; v < n; ++v)
     if (mate[v] < 0 && mate[map[v]] < 0 && map[map[v]] == v) mate[v] = map[v], mate[map[v]] = v;

@@ -49,18 +49,17 @@ TEST_CASE("TOSCA: the geodesic refinement brings the symmetric map closer to the
           "[symmetrize][map-refinement][tosca]") {
   // Measured 2026-12-24 with 96 landmark pairs and the torso planes' turned starts
   // (docs/symmetrize.md): david1 86.1 → 90.7%, victoria1 88.7 → 90.7%, cat1 94.3 → 95.7%
-  // within 0.05. Since the pair swaps and the far pairs' release (session 23) the map it starts
-  // from is better, and the refinement's own greedy matching gives some of that back on the
-  // shapes it refined most: david1 91.2 → 90.4%, victoria1 92.2 → 90.8%, cat1 96.4 → 96.3%;
-  // it still gains on horse5 95.1 → 97.1%, wolf0 97.8 → 99.5%, wolf1 98.2 → 99.5%. So: a
-  // gain where it gains, at most 1.5 points lost elsewhere, and 90% on all of them. The output
-  // shape does not depend on the map's refinement.
+  // within 0.05. Since the pair swaps and the far pairs' release of the map it starts from
+  // (session 23), that map is better, and the refinement's own greedy matching gave some of it
+  // back (david1 91.2 → 90.4%, victoria1 92.2 → 90.8%) until it got pair swaps of its own:
+  // david1 91.2 → 94.9%, victoria1 92.2 → 92.2%, horse5 95.1 → 98.4%, wolf0 97.8 → 99.6%; the
+  // 13 shapes' mean 96.9 → 98.1%. The output shape does not depend on the map's refinement.
   int pruned = 0;
   for (const auto& [shape, gain, least] :
-       std::vector<std::tuple<std::string, double, double>>{{"horse5", 0.015, 0.90},
+       std::vector<std::tuple<std::string, double, double>>{{"horse5", 0.02, 0.90},
                                                             {"wolf0", 0.01, 0.90},
-                                                            {"david1", -0.015, 0.90},
-                                                            {"victoria1", -0.015, 0.90}}) {
+                                                            {"david1", 0.03, 0.90},
+                                                            {"victoria1", -0.01, 0.90}}) {
     INFO(shape);
     const std::string base = shared_data("meshes/tosca_5k/" + shape);
     const SurfaceMesh mesh = read_mesh(base + ".off");
@@ -80,6 +79,12 @@ TEST_CASE("TOSCA: the geodesic refinement brings the symmetric map closer to the
     CHECK(after >= least);
     CHECK(r.involution_violation <= 0.05);
     CHECK(r.map_landmarks_kept >= r.map_landmarks_sampled / 3);
+    // Without its pair swaps the refinement loses (david1 94.9 → 90.4%, victoria1 92.2 → 90.8%).
+    SymmetrizeOptions unswapped = refined;
+    unswapped.map_refinement.swap_rounds = 0;
+    const SymmetrizeResult u = symmetrize(mesh, b.skeleton, b.path, b.pairs, unswapped);
+    CHECK(u.involution_violation == r.involution_violation);  // a swap keeps every pair a pair
+    CHECK(after >= score_symmetric_map(u.mesh, u.symmetric_map, truth).fraction_within);
     pruned += r.map_landmarks_kept < r.map_landmarks_sampled;
   }
   CHECK(pruned >= 3);  // some landmark pairs disagree: the pruning acts (on all but wolf0)

@@ -45,6 +45,13 @@ struct MapRefinementOptions {
   /// from the image (0 steps = centred on the image).
   int descent_steps = 20;
   double descent_radius = 0.1;
+  /// After the matchings, rounds of pair swaps: two pairs {i, j} and {k, l} become {i, k} and
+  /// {j, l} where that lowers their summed cost, k among i's `swap_candidates` cheapest of the
+  /// first matching (0 rounds = off). The greedy matching gives a vertex whose good partners
+  /// are taken a worse one; TOSCA's 13 shapes refined: mean 97.2 → 98.2% within 0.05
+  /// (docs/symmetrize.md, "Geodesic map refinement").
+  int swap_rounds = 2;
+  int swap_candidates = 16;
   /// Distance differences are weighted by 1 / (distance + sigma · √area): near landmarks
   /// locate a point better than far ones, whose paths cross more of the pose's distortion.
   double sigma = 0.05;

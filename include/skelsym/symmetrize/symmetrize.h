@@ -95,16 +95,17 @@ struct SymmetrizeOptions {
   /// 3.5%, horse.ply 5.5% / 3.9%, libigl armadillo 6.4% / 4.3%, ground-truth scores within
   /// 0.3 points (docs/symmetrize.md).
   int augmenting_path_pairs = 32;
-  /// Rounds of pair swaps on the reported map, after the wide rounds: two pairs {i, j} and
+  /// Rounds of pair swaps on the reported map, after the surplus pairing: two pairs {i, j} and
   /// {k, l} become {i, k} and {j, l} where that lowers their summed two-way cost (k among i's
-  /// K nearest images; 0 = off). The 13 isometric TOSCA shapes: mean 95.1 → 96.2% within
-  /// 0.05 (docs/symmetrize.md, "Pair swaps"). The output shape does not depend on it.
+  /// candidates of the first pairing round; 0 = off). The 13 isometric TOSCA shapes: mean
+  /// 95.1 → 96.2% within 0.05 (docs/symmetrize.md, "The reported map: pair swaps and far pairs
+  /// released"). The output shape does not depend on it.
   int pair_swap_rounds = 2;
   /// After the swaps, vertices whose reported partner lies more than `far_pair_edges` mean
   /// edge lengths from their mirror image take their best one-way candidate instead, the
   /// farthest first, while at most `far_pair_release` of the vertices (and never more than
-  /// `max_involution_violation`) are then not in mutual pairs (0 = off). The output shape does
-  /// not depend on it (docs/symmetrize.md, "Far pairs released").
+  /// `max_involution_violation`) are then not in mutual pairs (0 = off). TOSCA: 96.2 → 96.9%
+  /// (same section). The output shape does not depend on it.
   double far_pair_release = 0.03;
   double far_pair_edges = 2.0;
   /// Last, for the reported map too, while more than this fraction of the vertices is left
