@@ -9,6 +9,7 @@
 #include <Eigen/Geometry>
 #include <string>
 
+#include "../detail/pair_swaps.h"
 #include "../detail/parallel.h"
 #include "skelsym/core/exceptions.h"
 
@@ -391,62 +392,17 @@ MapRefinementResult refine_symmetric_map(const SurfaceMesh& mesh, const std::vec
     if (mate[v] < 0) left.push_back(v), free[v] = 1;
   const std::vector<int> first_best = best;
   if (!left.empty() && out.leftover_rings > 0) match(left, out.leftover_rings, &free);
-  // Pair swaps (2-opt on the matching): {i, j}, {k, l} → {i, k}, {j, l} where that lowers the
-  // summed cost. The greedy matching takes the cheapest pairs first, and a vertex whose good
-  // partners are gone by its turn takes a worse one. k runs over i's `swap_candidates`
-  // cheapest candidates of the first matching; a round visits, in vertex order, the vertices
-  // whose pair or whose candidates' pairs changed in the round before (the same result for
-  // any thread count). Every pair stays a pair.
+  // Pair swaps (detail/pair_swaps.h): the greedy matching takes the cheapest pairs first, and
+  // a vertex whose good partners are gone by its turn takes a worse one. k runs over i's
+  // `swap_candidates` cheapest candidates of the first matching.
   if (opt.swap_rounds > 0 && !first_candidates.empty()) {
-    const std::size_t per_vertex = static_cast<std::size_t>(std::max(1, opt.swap_candidates));
-    std::vector<int> start(nn + 1, 0), seen(nn, 0);
-    // first_candidates is sorted by cost: each vertex keeps its first `per_vertex`.
-    for (const Candidate& c : first_candidates) {
-      if (c.i == c.k) continue;
-      for (const int v : {c.i, c.k})
-        if (static_cast<std::size_t>(seen[v]) < per_vertex) ++seen[v], ++start[v + 1];
-    }
-    for (std::size_t v = 0; v < nn; ++v) start[v + 1] += start[v];
-    std::vector<int> to(static_cast<std::size_t>(start[nn]));
-    std::vector<double> to_cost(to.size());
-    std::vector<int> fill(start.begin(), start.end() - 1);
-    for (const Candidate& c : first_candidates) {
-      if (c.i == c.k) continue;
-      for (const auto& [v, w] : {std::pair<int, int>{c.i, c.k}, std::pair<int, int>{c.k, c.i}})
-        if (fill[v] < start[v + 1]) to_cost[fill[v]] = c.cost, to[fill[v]++] = w;
-    }
-    std::vector<double> pair_cost(nn, 0.0);
-    for (int v = 0; v < n; ++v)
-      if (mate[v] >= 0) pair_cost[v] = cost(v, mate[v]);
-    std::vector<char> dirty(nn, 1), next(nn, 0);
-    for (int round = 0; round < opt.swap_rounds; ++round) {
-      bool swapped = false;
-      std::fill(next.begin(), next.end(), 0);
-      for (int i = 0; i < n; ++i) {
-        const int j = mate[i];
-        if (!dirty[i] || j < 0 || j == i) continue;
-        double best_gain = 0.0;
-        int best_k = -1;
-        for (int a = start[i]; a < start[i + 1]; ++a) {
-          const int k = to[a], l = k == j ? -1 : mate[k];
-          if (l < 0 || l == k || l == i || l == j) continue;
-          const double gain = pair_cost[i] + pair_cost[k] - to_cost[a] - cost(j, l);
-          if (gain > best_gain) best_gain = gain, best_k = k;
-        }
-        if (best_k < 0) continue;
-        const int k = best_k, l = mate[k];
-        mate[i] = k, mate[k] = i, mate[j] = l, mate[l] = j;
-        pair_cost[i] = pair_cost[k] = cost(i, k);
-        pair_cost[j] = pair_cost[l] = cost(j, l);
-        swapped = true;
-        for (const int x : {i, j, k, l}) {
-          next[x] = 1;
-          for (int a = start[x]; a < start[x + 1]; ++a) next[to[a]] = 1;
-        }
-      }
-      if (!swapped) break;
-      dirty.swap(next);
-    }
+    const detail::SwapCandidates cand = detail::swap_candidates(
+        nn, first_candidates, static_cast<std::size_t>(std::max(1, opt.swap_candidates)));
+    std::vector<int> order(nn);
+    for (int v = 0; v < n; ++v) order[static_cast<std::size_t>(v)] = v;
+    detail::swap_pairs(
+        mate, order, cand, [&](int v) { return mate[static_cast<std::size_t>(v)] >= 0; }, cost,
+        [](int, int, int, int) { return true; }, opt.swap_rounds);
   }
   // Left-overs whose old partners are left over too keep their old pair.
   for (int v = 0; v < n; ++v)

@@ -12,6 +12,7 @@
 
 #include <Eigen/Geometry>
 
+#include "../detail/pair_swaps.h"
 #include "../detail/parallel.h"
 #include "../detail/point_tree.h"
 #include "../detail/shape_diameter_with.h"
@@ -677,71 +678,19 @@ class MirrorPairing {
   // The greedy matching takes the cheapest pairs first, and a vertex whose good partners are
   // gone by its turn takes a worse one: its partner lay 2-3 edges from its image for a tenth
   // of TOSCA david1's vertices, against under one edge for the nearest vertex to the image.
-  // So two pairs {i, j} and {k, l} become {i, k} and {j, l} wherever that lowers their summed
-  // two-way cost (a 2-opt move on the matching; it keeps every pair a pair, so the map stays
-  // as much of an involution as it was, and never makes more pairs implausible). k runs over
-  // i's candidates of the first round. A round visits every vertex whose pair or whose
-  // candidates' pairs changed in the one before; at most `rounds` rounds, in vertex order (the
-  // same result for any thread count).
+  // So pairs are swapped where that lowers their two-way costs (detail/pair_swaps.h), k among
+  // i's candidates of the first round, never making more pairs implausible than it unmakes.
   void swap_pairs(int rounds) {
     if (rounds <= 0 || first_candidates_.empty()) return;
-    auto ix = [](int v) { return static_cast<std::size_t>(v); };
-    const std::size_t nv = sym_.size();
-    std::vector<int> start(nv + 1, 0);  // i's candidates: to[start[i] .. start[i + 1])
-    for (const PairCandidate& c : first_candidates_)
-      if (c.i != c.k) ++start[ix(c.i) + 1], ++start[ix(c.k) + 1];
-    for (std::size_t v = 0; v < nv; ++v) start[v + 1] += start[v];
-    std::vector<int> to(ix(start[nv]));
-    std::vector<double> to_cost(to.size());
-    {
-      std::vector<int> fill(start.begin(), start.end() - 1);
-      for (const PairCandidate& c : first_candidates_) {
-        if (c.i == c.k) continue;
-        to_cost[ix(fill[ix(c.i)])] = c.cost, to[ix(fill[ix(c.i)]++)] = c.k;
-        to_cost[ix(fill[ix(c.k)])] = c.cost, to[ix(fill[ix(c.k)]++)] = c.i;
-      }
-    }
-    auto two_way = [&](int a, int b) { return cost(a, b) + cost(b, a); };
-    auto implausible = [&](int a, int b) { return plausible(a, b) ? 0 : 1; };
-    std::vector<double> pair_cost(nv, 0.0);  // two_way(v, sym_[v]), kept up to date
-    for (const int v : mirrored_)
-      if (done_[ix(v)]) pair_cost[ix(v)] = two_way(v, sym_[ix(v)]);
-    std::vector<char> dirty(nv, 0), next(nv, 0);
-    for (const int i : mirrored_) dirty[ix(i)] = 1;
-    for (int round = 0; round < rounds; ++round) {
-      bool swapped = false;
-      std::fill(next.begin(), next.end(), 0);
-      for (const int i : mirrored_) {
-        if (!dirty[ix(i)] || !done_[ix(i)]) continue;
-        const int j = sym_[ix(i)];
-        if (j == i) continue;  // on the mirror plane: its own partner
-        const double cij = pair_cost[ix(i)];
-        double best_gain = 0.0;
-        int best_k = -1;
-        for (int a = start[ix(i)]; a < start[ix(i) + 1]; ++a) {
-          const int k = to[ix(a)];
-          if (k == j || !done_[ix(k)]) continue;
-          const int l = sym_[ix(k)];
-          if (l == k || l == i || l == j) continue;
-          const double gain = cij + pair_cost[ix(k)] - to_cost[ix(a)] - two_way(j, l);
-          if (gain > best_gain &&
-              implausible(i, k) + implausible(j, l) <= implausible(i, j) + implausible(k, l))
-            best_gain = gain, best_k = k;
-        }
-        if (best_k < 0) continue;
-        const int k = best_k, l = sym_[ix(k)];
-        sym_[ix(i)] = k, sym_[ix(k)] = i, sym_[ix(j)] = l, sym_[ix(l)] = j;
-        pair_cost[ix(i)] = pair_cost[ix(k)] = two_way(i, k);
-        pair_cost[ix(j)] = pair_cost[ix(l)] = two_way(j, l);
-        swapped = true;
-        for (const int x : {i, j, k, l}) {
-          next[ix(x)] = 1;
-          for (int a = start[ix(x)]; a < start[ix(x) + 1]; ++a) next[ix(to[ix(a)])] = 1;
-        }
-      }
-      if (!swapped) break;
-      dirty.swap(next);
-    }
+    const detail::SwapCandidates cand = detail::swap_candidates(sym_.size(), first_candidates_);
+    detail::swap_pairs(
+        sym_, mirrored_, cand, [&](int v) { return done_[static_cast<std::size_t>(v)] != 0; },
+        [&](int a, int b) { return cost(a, b) + cost(b, a); },
+        [&](int i, int j, int k, int l) {
+          auto implausible = [&](int a, int b) { return plausible(a, b) ? 0 : 1; };
+          return implausible(i, k) + implausible(j, l) <= implausible(i, j) + implausible(k, l);
+        },
+        rounds);
   }
 
   // A vertex whose partner lies more than `far_pair_edges` mean edge lengths from its mirror
