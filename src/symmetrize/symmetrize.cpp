@@ -1090,12 +1090,11 @@ static SymmetrizeResult symmetrize_with(const SurfaceMesh& mesh, const SkeletonG
   auto gap = [&](const Vec3& p) {
     return (VS.row(surface_tree->nearest(p)).transpose() - p).norm();
   };
-  // A limb root's torso image, kept aside until its band's choice (below).
+  // A limb root's two gaps, kept until its band's choice (below); the torso image is found
+  // again there for the bands that take it.
   struct RootImage {
     int band = -1;  // chain × bands + band; -1: not a candidate
     double limb_gap = 0.0, torso_gap = 0.0;
-    Vec3 image = Vec3::Zero();
-    Eigen::Matrix3d M = Eigen::Matrix3d::Identity();
   };
   const int root_bands = opt.body_plane_limb_root_bands;
   std::vector<RootImage> roots(root_bands > 0 ? static_cast<std::size_t>(nv) : 0);
@@ -1121,8 +1120,7 @@ static SymmetrizeResult symmetrize_with(const SurfaceMesh& mesh, const SkeletonG
           if (root_bands > 0) {
             const int band = std::min(
                 root_bands - 1, static_cast<int>(root_bands * ratio / opt.body_plane_limb_root));
-            roots[static_cast<std::size_t>(v)] = {chain * root_bands + band, gap(image), torso_gap,
-                                                  body_image, body_M};
+            roots[static_cast<std::size_t>(v)] = {chain * root_bands + band, gap(image), torso_gap};
           } else if (torso_gap < gap(image)) {
             image = body_image, M = body_M;
           }
@@ -1148,8 +1146,12 @@ static SymmetrizeResult symmetrize_with(const SurfaceMesh& mesh, const SkeletonG
       if (ri.band < 0 ||
           !(sum[static_cast<std::size_t>(ri.band)][1] < sum[static_cast<std::size_t>(ri.band)][0]))
         continue;
-      VR.row(v) = ri.image.transpose();
-      NR.row(v) = (ri.M * NS.row(v).transpose()).transpose();
+      Vec3 image;
+      Eigen::Matrix3d M;
+      mirror.reflect_limb_root(VS.row(v).transpose(), w.heaviest[v], opt.body_plane_limb_root,
+                               image, &M);
+      VR.row(v) = image.transpose();
+      NR.row(v) = (M * NS.row(v).transpose()).transpose();
     }
   }
   const double max_offset = skeleton.normalization.length_from_unit(opt.max_offset);
