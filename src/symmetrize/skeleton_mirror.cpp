@@ -703,7 +703,8 @@ bool SkeletonMirror::reflect(const Vec3& x, int bone, Vec3& image, Eigen::Matrix
 }
 
 int SkeletonMirror::refine_chain_ends(const MatX3d& V, const std::vector<int>& vertex_bone,
-                                      double min_ratio, int rounds, double min_gain, int threads) {
+                                      double min_ratio, int rounds, double min_gain, int threads,
+                                      double fit_ratio) {
   const SkeletonCorrespondence& c = *c_;
   const std::size_t nc = c.chains.size();
   end_R_.assign(nc, Eigen::Matrix3d::Identity());
@@ -728,15 +729,20 @@ int SkeletonMirror::refine_chain_ends(const MatX3d& V, const std::vector<int>& v
   }
   // Chains are independent: each sets only its own entries.
   detail::parallel_for(nc, threads, [&](std::size_t ch) {
-    // Side A's outer vertices (about 500 at most, evenly spaced; 1500 gave the same TOSCA
-    // scores) and their images so far.
-    std::vector<Vec3> P;
+    // Side A's outer vertices below fit_ratio (about 500 at most, evenly spaced; 1500 gave the
+    // same TOSCA scores) and their images so far. Fingers posed differently on the two hands
+    // fit each other best shifted by a finger: with them, TOSCA-full michael1's hands settled
+    // there, a trimmed distance of 0.38 where the ground truth's best rigid motion has 0.77.
+    // Without the chain's outer tenth, the palms decide (docs/symmetrize.md).
+    std::vector<Vec3> P, P_in;
     const std::size_t stride = std::max<std::size_t>(1, on_a[ch].size() / 500);
     for (std::size_t i = 0; i < on_a[ch].size(); i += stride) {
       const int v = on_a[ch][i];
       const Vec3 x = V.row(v).transpose();
       const Local L = local(x, vertex_bone[static_cast<std::size_t>(v)]);
-      if (L.ok && L.ratio >= min_ratio) P.push_back(image_of(L, x));
+      if (!L.ok || L.ratio < min_ratio) continue;
+      P.push_back(image_of(L, x));
+      if (L.ratio < fit_ratio || fit_ratio >= 1.0) P_in.push_back(P.back());
     }
     std::vector<int> target;
     for (const int v : on_b[ch]) {
@@ -745,18 +751,21 @@ int SkeletonMirror::refine_chain_ends(const MatX3d& V, const std::vector<int>& v
     }
     if (P.size() < 50 || target.size() < 50) return;
     const detail::PointTree tree(V, target);
+    // Where the part below fit_ratio has too few samples (a foot whose vertices lie mostly
+    // beyond it), the whole outer part is fitted.
+    const std::vector<Vec3>& X = P_in.size() >= 50 ? P_in : P;
     Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
     Vec3 t = Vec3::Zero();
     double base = 0, best = std::numeric_limits<double>::infinity();
     Eigen::Matrix3d best_R = R;
     Vec3 best_t = t;
-    std::vector<std::pair<double, std::size_t>> residual(P.size());
-    std::vector<Vec3> Q(P.size()), Y, Z;
-    std::vector<int> partner(P.size()), last_partner;
+    std::vector<std::pair<double, std::size_t>> residual(X.size());
+    std::vector<Vec3> Q(X.size()), Y, Z;
+    std::vector<int> partner(X.size()), last_partner;
     std::vector<std::size_t> kept, last_kept;
     for (int round = 0; round <= rounds; ++round) {
-      for (std::size_t i = 0; i < P.size(); ++i) {
-        const Vec3 y = R * P[i] + t;
+      for (std::size_t i = 0; i < X.size(); ++i) {
+        const Vec3 y = R * X[i] + t;
         partner[i] = tree.nearest(y);
         Q[i] = V.row(partner[i]).transpose();
         residual[i] = {(Q[i] - y).squaredNorm(), i};
@@ -770,13 +779,13 @@ int SkeletonMirror::refine_chain_ends(const MatX3d& V, const std::vector<int>& v
       cost /= static_cast<double>(keep);
       if (round == 0) base = cost;
       if (cost < best) best = cost, best_R = R, best_t = t;
-      // The motion is fitted to the kept pairs alone (from P, not from the last motion): the
+      // The motion is fitted to the kept pairs alone (from X, not from the last motion): the
       // same pairs as last round give the same motion, and so every later round.
       if (round == rounds || (partner == last_partner && kept == last_kept)) break;
       last_partner = partner, last_kept = kept;
-      // Kabsch: the rigid motion taking the kept P onto their Q best.
+      // Kabsch: the rigid motion taking the kept X onto their Q best.
       Y.clear(), Z.clear();
-      for (const std::size_t i : kept) Y.push_back(P[i]), Z.push_back(Q[i]);
+      for (const std::size_t i : kept) Y.push_back(X[i]), Z.push_back(Q[i]);
       Vec3 pm, qm;
       R = detail::best_rotation(Y, Z, pm, qm);
       t = qm - R * pm;

@@ -416,4 +416,11 @@ TEST_CASE("symmetrize refuses bad input with a message", "[symmetrize]") {
   std::vector<EndNodePair> wrong = b.pairs;
   wrong[0].a_node = b.path[1];
   CHECK_THROWS_AS(symmetrize(mesh, b.skeleton, b.path, wrong), InvalidInput);
+  // Options out of range: the ends' fit must reach beyond where the end starts.
+  for (const double fit : {0.8, 0.5, 1.01, std::nan("")}) {
+    SymmetrizeOptions o;
+    o.chain_end_fit_ratio = fit;
+    INFO("chain_end_fit_ratio " << fit);
+    CHECK_THROWS_AS(symmetrize(mesh, b.skeleton, b.path, b.pairs, o), InvalidInput);
+  }
 }

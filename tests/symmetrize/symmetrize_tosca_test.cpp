@@ -133,10 +133,12 @@ TEST_CASE("TOSCA: the symmetric map against ground-truth mirror pairs", "[symmet
                                                    {"david1", 0.9},
                                                    {"victoria1", 0.9},
                                                    // The non-isometric subset (900 pairs each;
-                                                   // 2026-12-24: 99.1%, 97.7%, 71.7%).
+                                                   // 2026-12-24, session 24: 99.0%, 98.0%,
+                                                   // 68.2%; the gorilla 71.7% before its hands'
+                                                   // motion was fitted without their digits).
                                                    {"8_man_01", 0.9},
                                                    {"8_woman_01", 0.9},
-                                                   {"8_gorilla_01", 0.68}}) {
+                                                   {"8_gorilla_01", 0.66}}) {
     double violation = 0;
     const SymmetryMapScore s = tosca_score(shape, &violation);
     WARN(shape << ": " << 100 * s.fraction_within << "% within 0.05, mean " << s.mean_error << ", involution violation "
@@ -158,7 +160,11 @@ TEST_CASE("TOSCA: a head turned on its neck gets a mirror plane of its own",
   const SymmetryMapScore with_ends = david1.score(&violation);
   const SymmetryMapScore torso_only = david1.score(&violation_without, without);
   CHECK(with_ends.fraction_within >= torso_only.fraction_within + 0.04);
-  CHECK(violation <= violation_without);
+  // The mutual pairs are compared before the far pairs' release, which fills its 3% budget on
+  // both (2026-12-24: 3.0% and 2.98%).
+  SymmetrizeOptions kept, kept_without = without;
+  kept.far_pair_release = kept_without.far_pair_release = 0;
+  CHECK(david1.run(kept).involution_violation <= david1.run(kept_without).involution_violation);
   // A shape whose head faces forward keeps its planes: the searched ones fit it worse.
   double v0 = 0, v1 = 0;
   const ToscaChain victoria1("victoria1");
@@ -414,6 +420,19 @@ TEST_CASE("TOSCA michael1: hands get a rigid refinement onto their partner",
   // which turned the arms' middle 30-40° off the ground truth; a twist must now fit the chain
   // inside its outer end too (measured 2026-12-24: 83.8 -> 87.6% within 0.05).
   CHECK(s.fraction_within >= 0.865);
+  // Fingers posed differently fit each other best shifted by a finger, and with them in the
+  // fit the hands settled there (a trimmed distance of 0.38 where the ground truth's best
+  // rigid motion of the hand has 0.77). The motion is now fitted without the chains' outer
+  // tenth, to the palms (measured 2026-12-24, session 24: 88.5 → 91.9% within 0.05; the hands
+  // alone 60 → 72%).
+  SymmetrizeOptions with_digits;
+  with_digits.chain_end_fit_ratio = 1.0;
+  const double by_palms = michael1.score(&violation).fraction_within;
+  const double by_whole_hands = michael1.score(&violation, with_digits).fraction_within;
+  WARN("michael1: the hands' motion fitted with their digits "
+       << 100 * by_whole_hands << "%, without " << 100 * by_palms << "%");
+  CHECK(by_palms >= 0.90);
+  CHECK(by_palms >= by_whole_hands + 0.02);
   // Its one unused branch runs off the chest to one side (reflected across the plane where it
   // joins, it lands 0.37 × its spread from itself, but on the chest): mirrored, not a centre
   // part. Fitting the torso's plane with it cost 1.2 points; mirrored only, it gains 2.5

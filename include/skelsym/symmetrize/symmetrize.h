@@ -226,6 +226,12 @@ struct SymmetrizeOptions {
   double chain_end_ratio = 0.8;
   int chain_end_rounds = 20;
   double chain_end_min_gain = 0.1;
+  /// The end's motion is fitted to side A's vertices below this chain ratio only, in
+  /// (`chain_end_ratio`, 1] (1 = the whole outer part): the digits beyond it (fingers, toes),
+  /// which articulate on their own, move with the hand or foot but do not decide its motion.
+  /// TOSCA-full michael1 (its hands 28% of the ground-truth pairs): 88.5 → 91.9% within 0.05
+  /// (docs/symmetrize.md, "Hands and feet get a rigid refinement").
+  double chain_end_fit_ratio = 0.9;
   LaplacianOptions laplacian;  ///< w_L = 0.6
   /// Rounds of local smoothing where faces came out flipped (0 = leave them).
   int untangle_rounds = 10;
