@@ -704,7 +704,7 @@ bool SkeletonMirror::reflect(const Vec3& x, int bone, Vec3& image, Eigen::Matrix
 
 int SkeletonMirror::refine_chain_ends(const MatX3d& V, const std::vector<int>& vertex_bone,
                                       double min_ratio, int rounds, double min_gain, int threads,
-                                      double fit_ratio) {
+                                      double fit_ratio, double start_shift) {
   const SkeletonCorrespondence& c = *c_;
   const std::size_t nc = c.chains.size();
   end_R_.assign(nc, Eigen::Matrix3d::Identity());
@@ -754,44 +754,85 @@ int SkeletonMirror::refine_chain_ends(const MatX3d& V, const std::vector<int>& v
     // Where the part below fit_ratio has too few samples (a foot whose vertices lie mostly
     // beyond it), the whole outer part is fitted.
     const std::vector<Vec3>& X = P_in.size() >= 50 ? P_in : P;
-    Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
-    Vec3 t = Vec3::Zero();
-    double base = 0, best = std::numeric_limits<double>::infinity();
-    Eigen::Matrix3d best_R = R;
-    Vec3 best_t = t;
     std::vector<std::pair<double, std::size_t>> residual(X.size());
     std::vector<Vec3> Q(X.size()), Y, Z;
     std::vector<int> partner(X.size()), last_partner;
     std::vector<std::size_t> kept, last_kept;
-    for (int round = 0; round <= rounds; ++round) {
-      for (std::size_t i = 0; i < X.size(); ++i) {
-        const Vec3 y = R * X[i] + t;
-        partner[i] = tree.nearest(y);
-        Q[i] = V.row(partner[i]).transpose();
-        residual[i] = {(Q[i] - y).squaredNorm(), i};
+    struct Motion {
+      Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
+      Vec3 t = Vec3::Zero();
+      double start = 0, cost = std::numeric_limits<double>::infinity();  // trimmed distances
+    };
+    // Trimmed ICP from the motion y ↦ y + t0; the round with the lowest trimmed distance kept.
+    auto icp = [&](const Eigen::Matrix3d& R0, const Vec3& t0, int max_rounds) {
+      Motion m;
+      Eigen::Matrix3d R = R0;
+      Vec3 t = t0;
+      last_partner.clear(), last_kept.clear();
+      for (int round = 0; round <= max_rounds; ++round) {
+        for (std::size_t i = 0; i < X.size(); ++i) {
+          const Vec3 y = R * X[i] + t;
+          partner[i] = tree.nearest(y);
+          Q[i] = V.row(partner[i]).transpose();
+          residual[i] = {(Q[i] - y).squaredNorm(), i};
+        }
+        std::sort(residual.begin(), residual.end());
+        const std::size_t keep = std::max<std::size_t>(10, 4 * residual.size() / 5);
+        kept.resize(keep);
+        double cost = 0;
+        for (std::size_t r = 0; r < keep; ++r)
+          cost += std::sqrt(residual[r].first), kept[r] = residual[r].second;
+        cost /= static_cast<double>(keep);
+        if (round == 0) m.start = cost;
+        if (cost < m.cost) m.cost = cost, m.R = R, m.t = t;
+        // The motion is fitted to the kept pairs alone (from X, not from the last motion): the
+        // same pairs as last round give the same motion, and so every later round.
+        if (round == max_rounds || (partner == last_partner && kept == last_kept)) break;
+        last_partner = partner, last_kept = kept;
+        // Kabsch: the rigid motion taking the kept X onto their Q best.
+        Y.clear(), Z.clear();
+        for (const std::size_t i : kept) Y.push_back(X[i]), Z.push_back(Q[i]);
+        Vec3 pm, qm;
+        R = detail::best_rotation(Y, Z, pm, qm);
+        t = qm - R * pm;
       }
-      std::sort(residual.begin(), residual.end());
-      const std::size_t keep = std::max<std::size_t>(10, 4 * residual.size() / 5);
-      kept.resize(keep);
-      double cost = 0;
-      for (std::size_t r = 0; r < keep; ++r)
-        cost += std::sqrt(residual[r].first), kept[r] = residual[r].second;
-      cost /= static_cast<double>(keep);
-      if (round == 0) base = cost;
-      if (cost < best) best = cost, best_R = R, best_t = t;
-      // The motion is fitted to the kept pairs alone (from X, not from the last motion): the
-      // same pairs as last round give the same motion, and so every later round.
-      if (round == rounds || (partner == last_partner && kept == last_kept)) break;
-      last_partner = partner, last_kept = kept;
-      // Kabsch: the rigid motion taking the kept X onto their Q best.
-      Y.clear(), Z.clear();
-      for (const std::size_t i : kept) Y.push_back(X[i]), Z.push_back(Q[i]);
-      Vec3 pm, qm;
-      R = detail::best_rotation(Y, Z, pm, qm);
-      t = qm - R * pm;
+      return m;
+    };
+    Motion best = icp(Eigen::Matrix3d::Identity(), Vec3::Zero(), rounds);
+    const double base = best.start;  // the images as they are
+    // ICP from the images as they are can stall where a foot's or a hoof's images lie beside
+    // the partner's (TOSCA gorilla, horse5). So it also starts from the images shifted by
+    // ±start_shift × their largest standard deviation along each of their principal axes; the
+    // best of these replaces the unshifted result only where it fits better by more than
+    // min_gain, since a hand's fingers fit each other shifted by a finger, too (david1).
+    if (start_shift > 0) {
+      Vec3 c = Vec3::Zero();
+      for (const Vec3& y : X) c += y;
+      c /= static_cast<double>(X.size());
+      Eigen::Matrix3d C = Eigen::Matrix3d::Zero();
+      for (const Vec3& y : X) C += (y - c) * (y - c).transpose();
+      const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> axes(C);
+      const double step = start_shift * std::sqrt(std::max(0.0, axes.eigenvalues()(2)));
+      // Each shifted start runs a few rounds, and the best goes on for the rest: ranked after
+      // 3, 6 or all 20 rounds, the same start won on every TOSCA shape (the same scores), and
+      // all 20 each took camel's reflection stage 7 ms longer.
+      constexpr int kRankingRounds = 6;
+      const int ranking = std::min(rounds, kRankingRounds);
+      Motion shifted;
+      for (int a = 0; a < 3; ++a)
+        for (const double sign : {-1.0, 1.0}) {
+          const Motion m =
+              icp(Eigen::Matrix3d::Identity(), sign * step * axes.eigenvectors().col(a), ranking);
+          if (m.cost < shifted.cost) shifted = m;
+        }
+      if (ranking < rounds) {
+        const Motion more = icp(shifted.R, shifted.t, rounds - ranking);
+        if (more.cost < shifted.cost) shifted = more;
+      }
+      if (shifted.cost < (1.0 - min_gain) * best.cost) best = shifted;
     }
-    if (best < (1.0 - min_gain) * base)
-      end_R_[ch] = best_R, end_t_[ch] = best_t, end_moved_[ch] = 1;
+    if (best.cost < (1.0 - min_gain) * base)
+      end_R_[ch] = best.R, end_t_[ch] = best.t, end_moved_[ch] = 1;
   });
   return static_cast<int>(std::count(end_moved_.begin(), end_moved_.end(), 1));
 }

@@ -803,6 +803,7 @@ static SymmetrizeResult symmetrize_with(const SurfaceMesh& mesh, const SkeletonG
       opt.chain_end_rounds < 0 || !(opt.chain_end_ratio >= 0 && opt.chain_end_ratio < 1) ||
       !(opt.chain_end_min_gain >= 0 && opt.chain_end_min_gain < 1) ||
       !(opt.chain_end_fit_ratio > opt.chain_end_ratio && opt.chain_end_fit_ratio <= 1) ||
+      !(opt.chain_end_start_shift >= 0 && std::isfinite(opt.chain_end_start_shift)) ||
       !(opt.central_branch_ratio >= 0 && std::isfinite(opt.central_branch_ratio)) ||
       !(opt.max_involution_violation >= 0 && opt.max_involution_violation <= 1) ||
       opt.centre_plane_spin_steps < 0 ||
@@ -814,7 +815,7 @@ static SymmetrizeResult symmetrize_with(const SurfaceMesh& mesh, const SkeletonG
         "symmetrize: neighbours, thickness_bins and pairing_rounds must be >= 1, bone_tolerance, "
         "wide_pairing_rounds, augmenting_path_pairs, chain_shift_steps and chain_end_rounds >= 0, "
         "chain_shift_max in [0, 0.5), chain_end_ratio and chain_end_min_gain in [0, 1), "
-        "chain_end_fit_ratio in (chain_end_ratio, 1], "
+        "chain_end_fit_ratio in (chain_end_ratio, 1], chain_end_start_shift finite and >= 0, "
         "central_branch_ratio finite and >= 0, max_involution_violation in [0, 1], "
         "centre_plane_spin_steps >= 0, centre_plane_spin_deg in (0, 90), "
         "body_plane_limb_root_bands and pair_swap_rounds >= 0, far_pair_release in [0, 1], "
@@ -1050,7 +1051,8 @@ static SymmetrizeResult symmetrize_with(const SurfaceMesh& mesh, const SkeletonG
                          opt.chain_end_rounds > 0 ? opt.chain_end_ratio : 1.0);
     // The outer ends (hands, feet) after their chains' twists and shifts, which they start from.
     mirror.refine_chain_ends(VS, w.heaviest, opt.chain_end_ratio, opt.chain_end_rounds,
-                             opt.chain_end_min_gain, opt.threads, opt.chain_end_fit_ratio);
+                             opt.chain_end_min_gain, opt.threads, opt.chain_end_fit_ratio,
+                             opt.chain_end_start_shift);
   };
   std::future<void> chains_done;
   if (side_threads) chains_done = std::async(std::launch::async, chain_fits);

@@ -53,10 +53,12 @@ TEST_CASE("TOSCA: the geodesic refinement brings the symmetric map closer to the
   // (session 23), that map is better, and the refinement's own greedy matching gave some of it
   // back (david1 91.2 → 90.4%, victoria1 92.2 → 90.8%) until it got pair swaps of its own:
   // david1 91.2 → 94.9%, victoria1 92.2 → 92.2%, horse5 95.1 → 98.4%, wolf0 97.8 → 99.6%; the
-  // 13 shapes' mean 96.9 → 98.1%. The output shape does not depend on the map's refinement.
+  // 13 shapes' mean 96.9 → 98.1%. Since the ends' ICP starts shifted too (session 24), horse5's
+  // default is 97.3% and the refinement gains less there (98.5%). The output shape does not
+  // depend on the map's refinement.
   int pruned = 0;
   for (const auto& [shape, gain, least] :
-       std::vector<std::tuple<std::string, double, double>>{{"horse5", 0.02, 0.90},
+       std::vector<std::tuple<std::string, double, double>>{{"horse5", 0.01, 0.90},
                                                             {"wolf0", 0.01, 0.90},
                                                             {"david1", 0.03, 0.90},
                                                             {"victoria1", -0.01, 0.90}}) {

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <set>
 #include <string>
 #include <vector>
@@ -421,6 +422,12 @@ TEST_CASE("symmetrize refuses bad input with a message", "[symmetrize]") {
     SymmetrizeOptions o;
     o.chain_end_fit_ratio = fit;
     INFO("chain_end_fit_ratio " << fit);
+    CHECK_THROWS_AS(symmetrize(mesh, b.skeleton, b.path, b.pairs, o), InvalidInput);
+  }
+  for (const double shift : {-0.5, std::nan(""), std::numeric_limits<double>::infinity()}) {
+    SymmetrizeOptions o;
+    o.chain_end_start_shift = shift;
+    INFO("chain_end_start_shift " << shift);
     CHECK_THROWS_AS(symmetrize(mesh, b.skeleton, b.path, b.pairs, o), InvalidInput);
   }
 }

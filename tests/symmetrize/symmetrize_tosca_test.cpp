@@ -134,11 +134,12 @@ TEST_CASE("TOSCA: the symmetric map against ground-truth mirror pairs", "[symmet
                                                    {"victoria1", 0.9},
                                                    // The non-isometric subset (900 pairs each;
                                                    // 2026-12-24, session 24: 99.0%, 98.0%,
-                                                   // 68.2%; the gorilla 71.7% before its hands'
-                                                   // motion was fitted without their digits).
+                                                   // 76.6%; the gorilla 71.7% before its ends'
+                                                   // motion was fitted without their digits
+                                                   // and from shifted starts, 68.2% between).
                                                    {"8_man_01", 0.9},
                                                    {"8_woman_01", 0.9},
-                                                   {"8_gorilla_01", 0.66}}) {
+                                                   {"8_gorilla_01", 0.72}}) {
     double violation = 0;
     const SymmetryMapScore s = tosca_score(shape, &violation);
     WARN(shape << ": " << 100 * s.fraction_within << "% within 0.05, mean " << s.mean_error << ", involution violation "
@@ -446,6 +447,27 @@ TEST_CASE("TOSCA michael1: hands get a rigid refinement onto their partner",
   CHECK(score_symmetric_map(r.mesh, r.symmetric_map, michael1.ground_truth).fraction_within >=
         score_symmetric_map(r0.mesh, r0.symmetric_map, michael1.ground_truth).fraction_within +
             0.015);
+}
+
+TEST_CASE("TOSCA: a foot's motion is also sought from shifted starts", "[symmetrize][tosca]") {
+  // ICP from a foot's images as they are can stall beside the partner foot: horse5's hooves,
+  // the gorilla's feet. Six more starts (shifted by half the images' largest standard
+  // deviation along each principal axis) find a lower trimmed distance there, which is kept
+  // when lower by more than 10%; a hand's fingers also fit shifted by a finger (david1), but
+  // by less (measured 2026-12-24, session 24: horse5 94.8 → 97.3%, the gorilla 68.2 → 76.6%,
+  // david1 91.2 → 91.2%; the 13 shapes' mean 96.92 → 97.12%, none lower).
+  SymmetrizeOptions unshifted;
+  unshifted.chain_end_start_shift = 0;
+  for (const auto& [shape, gain] : std::vector<std::pair<std::string, double>>{
+           {"horse5", 0.015}, {"8_gorilla_01", 0.04}, {"david1", -0.002}}) {
+    const ToscaChain c(shape);
+    double violation = 0, violation_unshifted = 0;
+    const double shifted = c.score(&violation).fraction_within;
+    const double plain = c.score(&violation_unshifted, unshifted).fraction_within;
+    WARN(shape << ": " << 100 * plain << "% -> " << 100 * shifted << "% within 0.05");
+    CHECK(shifted >= plain + gain);
+    CHECK(violation <= 0.05);
+  }
 }
 
 TEST_CASE("TOSCA: shapes whose limbs are equal stay as symmetric as they were",

@@ -179,7 +179,7 @@ d = json.load(open(os.path.join(sys.argv[1], "r1.json")))
 assert p["options"]["far_pair_release"] == 0 and d["options"]["far_pair_release"] == 0.03, d["options"]
 assert d["options"]["pair_swap_rounds"] == 2 and d["options"]["far_pair_edges"] == 2, d["options"]
 assert d["options"]["body_plane_limb_root_bands"] == 4, d["options"]
-assert d["options"]["chain_end_fit_ratio"] == 0.9, d["options"]
+assert d["options"]["chain_end_fit_ratio"] == 0.9 and d["options"]["chain_end_start_shift"] == 0.5, d["options"]
 assert p["involution_violation"] <= d["involution_violation"] <= 0.05, (p["involution_violation"], d["involution_violation"])
 PY
 expect 1 "--far-pair-release in copy mode" -- "$tool" "$mesh" -o "$work/x.off" --mode copy --far-pair-release 0

@@ -133,11 +133,15 @@ class SkeletonMirror {
   /// hand, a foot) by a rigid motion of side A's images onto side B's surface (trimmed
   /// iterative closest point, `rounds` at most), kept when it lowers the trimmed mean distance
   /// by more than `min_gain`. The motion is fitted to side A's points below `fit_ratio` (their
-  /// digits beyond it articulate on their own) and moves the whole outer part. Side B's points
+  /// digits beyond it articulate on their own) and moves the whole outer part. With
+  /// `start_shift` > 0 the ICP also starts from the images shifted by ± that many of their
+  /// largest standard deviations along each of their principal axes, the best such result
+  /// replacing the unshifted one where it is lower by more than `min_gain`. Side B's points
   /// take the inverse motion, so the map stays an involution. Call after refine_chains.
   /// \return the number of chains given a motion
   int refine_chain_ends(const MatX3d& V, const std::vector<int>& vertex_bone, double min_ratio,
-                        int rounds, double min_gain, int threads = 0, double fit_ratio = 1.0);
+                        int rounds, double min_gain, int threads = 0, double fit_ratio = 1.0,
+                        double start_shift = 0.0);
 
   /// What adopt_unused_branches mirrored.
   struct AdoptedBranches {

@@ -232,6 +232,11 @@ struct SymmetrizeOptions {
   /// TOSCA-full michael1 (its hands 28% of the ground-truth pairs): 88.5 → 91.9% within 0.05
   /// (docs/symmetrize.md, "Hands and feet get a rigid refinement").
   double chain_end_fit_ratio = 0.9;
+  /// The end's ICP also starts from its images shifted by ± this many of their largest
+  /// standard deviations along each of their principal axes (6 more starts; 0 = off); the best
+  /// of those is kept where its trimmed distance is lower by more than `chain_end_min_gain`.
+  /// TOSCA horse5 94.8 → 97.3%, the gorilla 68.2 → 76.6% (docs/symmetrize.md).
+  double chain_end_start_shift = 0.5;
   LaplacianOptions laplacian;  ///< w_L = 0.6
   /// Rounds of local smoothing where faces came out flipped (0 = leave them).
   int untangle_rounds = 10;
