@@ -133,7 +133,8 @@ class SkeletonMirror {
   /// hand, a foot) by a rigid motion of side A's images onto side B's surface (trimmed
   /// iterative closest point, `rounds` at most), kept when it lowers the trimmed mean distance
   /// by more than `min_gain`. The motion is fitted to side A's points below `fit_ratio` (their
-  /// digits beyond it articulate on their own) and moves the whole outer part. With
+  /// digits beyond it articulate on their own; all of them where fewer than 50 lie below it)
+  /// and moves the whole outer part. With
   /// `start_shift` > 0 the ICP also starts from the images shifted by ± that many of their
   /// largest standard deviations along each of their principal axes, the best such result
   /// replacing the unshifted one where it is lower by more than `min_gain`. Side B's points

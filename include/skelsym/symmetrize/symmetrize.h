@@ -229,6 +229,7 @@ struct SymmetrizeOptions {
   /// The end's motion is fitted to side A's vertices below this chain ratio only, in
   /// (`chain_end_ratio`, 1] (1 = the whole outer part): the digits beyond it (fingers, toes),
   /// which articulate on their own, move with the hand or foot but do not decide its motion.
+  /// Where fewer than 50 of the end's samples lie below it, the whole end is fitted.
   /// TOSCA-full michael1 (its hands 28% of the ground-truth pairs): 88.5 → 91.9% within 0.05
   /// (docs/symmetrize.md, "Hands and feet get a rigid refinement").
   double chain_end_fit_ratio = 0.9;
