@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstddef>
 #include <limits>
 #include <memory>
@@ -38,6 +39,16 @@ class PointTree {
 
   /// Up to k nearest indexed rows of P to q, nearest first (row ids of P). Thread-safe.
   void knn(const Vec3& q, std::size_t k, std::vector<int>& rows, std::vector<double>& sq_dist) const {
+    knn_within(q, k, std::numeric_limits<double>::infinity(), rows, sq_dist);
+  }
+
+  /// Up to k nearest indexed rows of P to q at a squared distance of at most `max_sq_dist`,
+  /// nearest first: the first of `knn`'s answers that lie that close, the same rows in the
+  /// same order. Subtrees beyond the bound are never entered, so a large k costs what the
+  /// points within the bound cost (the reported map's wide rounds ask for up to 256 among
+  /// sparse left-overs, and take only those within max_offset). Thread-safe.
+  void knn_within(const Vec3& q, std::size_t k, double max_sq_dist, std::vector<int>& rows,
+                  std::vector<double>& sq_dist) const {
     k = std::min(k, size());
     // nanoflann's tree, built on the first k-NN query: most trees only answer nearest().
     std::call_once(knn_built_, [this] {
@@ -51,7 +62,16 @@ class PointTree {
     std::size_t* idx = k > small.size() ? large.data() : small.data();
     sq_dist.resize(k);
     const double p[3] = {q.x(), q.y(), q.z()};
-    k = knn_tree_->knnSearch(p, k, idx, sq_dist.data());
+    if (k == 0) {
+      rows.clear(), sq_dist.clear();
+      return;
+    }
+    // nanoflann adds a point only when it lies strictly closer than the current worst, so
+    // the bound is the next double above max_sq_dist (a point exactly at it counts).
+    BoundedKnn found(k, std::nextafter(max_sq_dist, std::numeric_limits<double>::infinity()));
+    found.init(idx, sq_dist.data());
+    knn_tree_->findNeighbors(found, p, nanoflann::SearchParams());
+    k = found.size();
     rows.resize(k);
     sq_dist.resize(k);
     for (std::size_t i = 0; i < k; ++i) rows[i] = cloud_.ids[idx[i]];
@@ -154,6 +174,38 @@ class PointTree {
       offset[nd.dim] = before;
     }
   }
+
+  // nanoflann's result set for k nearest (its KNNResultSet's rule: kept sorted, a new point
+  // inserted after those at the same distance), with the worst distance starting at a bound
+  // instead of infinity. The slot of the k-th answer holds the bound until it is filled.
+  class BoundedKnn {
+   public:
+    using DistanceType = double;
+    using IndexType = std::size_t;
+    using CountType = std::size_t;
+    BoundedKnn(std::size_t capacity, double bound) : capacity_(capacity), bound_(bound) {}
+    void init(std::size_t* indices, double* dists) {
+      indices_ = indices, dists_ = dists, count_ = 0;
+      dists_[capacity_ - 1] = bound_;
+    }
+    [[nodiscard]] std::size_t size() const { return count_; }
+    [[nodiscard]] bool full() const { return count_ == capacity_; }
+    [[nodiscard]] double worstDist() const { return dists_[capacity_ - 1]; }
+    bool addPoint(double dist, std::size_t index) {
+      std::size_t i = count_;
+      for (; i > 0 && dists_[i - 1] > dist; --i)
+        if (i < capacity_) dists_[i] = dists_[i - 1], indices_[i] = indices_[i - 1];
+      if (i < capacity_) dists_[i] = dist, indices_[i] = index;
+      if (count_ < capacity_) ++count_;
+      return true;  // the search goes on
+    }
+
+   private:
+    std::size_t capacity_, count_ = 0;
+    double bound_;
+    std::size_t* indices_ = nullptr;
+    double* dists_ = nullptr;
+  };
 
   // The indexed rows (ids) and their coordinates side by side (x, y, z of ids[i] at 3i), in
   // leaf order once built; also nanoflann's dataset.

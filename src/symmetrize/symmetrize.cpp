@@ -524,13 +524,11 @@ class MirrorPairing {
     auto plausible = [&](int u) -> const std::vector<int>& {
       if (!known[ix(u)]) {
         known[ix(u)] = 1;
-        tree.knn(VS_.row(u).transpose(), kn, rows, d2);
+        tree.knn_within(VS_.row(u).transpose(), kn, max_offset_ * max_offset_, rows, d2);
         by_cost.clear();
         for (std::size_t q = 0; q < rows.size(); ++q) {
           const int v = rows[q];
-          if (v == u || d2[q] > max_offset_ * max_offset_ ||
-              (VS_.row(v) - VR_.row(u)).norm() > max_offset_)
-            continue;
+          if (v == u || (VS_.row(v) - VR_.row(u)).norm() > max_offset_) continue;
           by_cost.emplace_back(cost(u, v) + cost(v, u), v);
         }
         std::sort(by_cost.begin(), by_cost.end());
@@ -611,8 +609,17 @@ class MirrorPairing {
   // left-over images (`first`: the constructor's first round, which also records each
   // vertex's best one-way candidate; wide > 0: plausible partners only). `saturated`, if
   // given: whether some vertex had all its k neighbours within max_offset.
+  //
+  // A wide round after the first asks only for the vertices whose last query reached k
+  // neighbours within max_offset. Any other vertex i still left over saw all the left-over
+  // images within max_offset of it. Its plausible partners are among them (a partner's image
+  // lies within max_offset of i), each was a candidate pair with i, and the matching took
+  // every one (it leaves no candidate pair with both ends free). So i's query would find no
+  // candidate, in this round or a later one (the left-overs only shrink), and no other
+  // vertex's query can pair with i. Skipping it changes nothing.
   std::vector<PairCandidate> candidates(bool first, int wide, int threads,
                                         bool* saturated = nullptr) {
+    if (wide > 0 && reaches_further_.empty()) reaches_further_.assign(sym_.size(), 1);
     const detail::PointTree tree(VR_, open_);
     const std::size_t k = static_cast<std::size_t>(opt_.neighbours) << std::min(wide, 20);
     const double max_offset = max_offset_;
@@ -628,12 +635,19 @@ class MirrorPairing {
       std::vector<PairCandidate>& out = found[begin / chunk];
       for (std::size_t at = begin; at < end; ++at) {
         const int i = open_[at];
-        tree.knn(VS_.row(i).transpose(), k, rows, d2);
-        chunk_saturated[begin / chunk] |= rows.size() == k && d2.back() <= max_offset * max_offset;
+        if (wide > 0 && !reaches_further_[static_cast<std::size_t>(i)]) continue;
+        // A wide round takes only neighbours within max_offset, and asks the tree for no
+        // others: among sparse left-overs its 2K-32K nearest reach far beyond that.
+        if (wide > 0)
+          tree.knn_within(VS_.row(i).transpose(), k, max_offset * max_offset, rows, d2);
+        else
+          tree.knn(VS_.row(i).transpose(), k, rows, d2);
+        const bool full = rows.size() == k && d2.back() <= max_offset * max_offset;
+        chunk_saturated[begin / chunk] |= full;
+        if (wide > 0) reaches_further_[static_cast<std::size_t>(i)] = full;
         double b = std::numeric_limits<double>::infinity();
         for (std::size_t q = 0; q < rows.size(); ++q) {
           const int k = rows[q];
-          if (wide > 0 && d2[q] > max_offset * max_offset) break;  // sorted: the rest are farther
           const double c = cost(i, k);
           if (first && c < b) b = c, best_[static_cast<std::size_t>(i)] = k;
           // A wide round pairs only plausible partners (as the targets' max_offset), both
@@ -771,6 +785,9 @@ class MirrorPairing {
   const SymmetrizeOptions& opt_;
   std::vector<int> sym_, best_, mirrored_, open_, local_;
   std::vector<char> done_;
+  // Per vertex: its last wide round's query found k neighbours, all within max_offset (so a
+  // wider one may find a plausible partner it has not seen).
+  std::vector<char> reaches_further_;
   std::vector<PairCandidate> first_candidates_;  // the first round's, kept for swap_pairs
 };
 

@@ -1,6 +1,6 @@
-// The nearest-neighbour tree of the reflection stage (private: src/detail/point_tree.h), and
-// the deformation's ΔΔ (src/symmetrize/detail/sparse_square.h), against brute force and
-// Eigen on real meshes.
+// The nearest-neighbour tree of the reflection stage and the pairing (private:
+// src/detail/point_tree.h), and the deformation's ΔΔ (src/symmetrize/detail/sparse_square.h),
+// against brute force and Eigen on real meshes.
 #include <catch2/catch.hpp>
 
 #include <cstring>
@@ -72,6 +72,51 @@ TEST_CASE("the point tree finds the nearest indexed vertex, as brute force does"
       CHECK(wrong_knn == 0);
     }
   }
+}
+
+TEST_CASE("the point tree's bounded k nearest are the unbounded ones within the bound",
+          "[symmetrize][point_tree]") {
+  const SurfaceMesh mesh = read_mesh(skelsym::test::shared_data("meshes/cgal/camel.off"));
+  const MatX3d& V = mesh.V;
+  const double diagonal = (V.colwise().maxCoeff() - V.colwise().minCoeff()).norm();
+  std::vector<int> sparse;  // sparse, as the reported map's left-overs are
+  for (int i = 0; i < V.rows(); i += 7) sparse.push_back(i);
+  std::mt19937 rng(11);
+  std::normal_distribution<double> noise(0.0, 0.002 * diagonal);
+  for (const bool whole : {true, false}) {
+    const std::vector<int>& ids = whole ? std::vector<int>{} : sparse;
+    const detail::PointTree tree(V, ids);
+    int wrong = 0, bounded = 0, at_bound = 0;
+    for (int n = 0; n < 300; ++n) {
+      const int v = static_cast<int>(rng() % static_cast<unsigned>(V.rows()));
+      const Vec3 q = V.row(v).transpose() + Vec3(noise(rng), noise(rng), noise(rng));
+      const std::size_t k = std::size_t{16} << (rng() % 5);  // 16 .. 256, as the wide rounds
+      std::vector<int> rows, brows;
+      std::vector<double> d2, bd2;
+      tree.knn(q, k, rows, d2);
+      REQUIRE(!d2.empty());
+      // Bounds inside the answers, exactly at one of them (it counts), and beyond them all.
+      const std::size_t j = rng() % d2.size();
+      const double bound = n % 3 == 0 ? d2[j] : n % 3 == 1 ? 0.5 * d2[j] : 4.0 * d2.back();
+      tree.knn_within(q, k, bound, brows, bd2);
+      std::size_t expect = 0;
+      while (expect < d2.size() && d2[expect] <= bound) ++expect;
+      rows.resize(expect), d2.resize(expect);
+      if (brows != rows || bd2 != d2) ++wrong;
+      bounded += expect < k;
+      at_bound += n % 3 == 0;
+    }
+    CHECK(wrong == 0);
+    CHECK(bounded > 100);  // the bound did cut most answers short
+    CHECK(at_bound == 100);
+  }
+  std::vector<int> rows;
+  std::vector<double> d2;
+  const detail::PointTree tree(V);
+  tree.knn_within(V.row(0).transpose() + Vec3(diagonal, 0, 0), 8, 1e-6 * diagonal, rows, d2);
+  CHECK(rows.empty());  // nothing within the bound
+  tree.knn_within(V.row(0).transpose(), 0, diagonal, rows, d2);
+  CHECK(rows.empty());
 }
 
 TEST_CASE("the point tree's edge cases: empty, one point, duplicates, a non-finite query",
