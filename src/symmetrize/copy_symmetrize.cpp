@@ -11,19 +11,25 @@
 #include <limits>
 #include <memory>
 #include <numeric>
+#include <optional>
 #include <queue>
 #include <sstream>
 #include <string>
 
+// CGAL's headers between these two (hidden visibility), each block on its own so that
+// formatting cannot reorder them.
 #include "../detail/cgal_hidden_begin.h"
+
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Polygon_mesh_processing/border.h>
 #include <CGAL/Polygon_mesh_processing/connected_components.h>
 #include <CGAL/Polygon_mesh_processing/corefinement.h>
+#include <CGAL/Polygon_mesh_processing/repair_self_intersections.h>
 #include <CGAL/Polygon_mesh_processing/self_intersections.h>
 #include <CGAL/Polygon_mesh_processing/triangulate_hole.h>
 #include <CGAL/Surface_mesh.h>
 #include <CGAL/boost/graph/helpers.h>
+
 #include "../detail/cgal_hidden_end.h"
 
 #include "skelsym/core/exceptions.h"
@@ -695,6 +701,70 @@ PlaneNormals plane_normals(const SkeletonGraph& g, const std::vector<std::vector
   return out;
 }
 
+// The input with its self-intersections removed, and how its vertices relate to the input's.
+struct RepairedInput {
+  SurfaceMesh mesh;
+  std::vector<int> from_input;  // #V_in: the repaired mesh's id of each input vertex, -1 when gone
+  std::vector<int> to_input;    // #V_repaired: the input vertex at this exact position, or -1
+  std::size_t intersecting_pairs = 0;
+};
+
+// CGAL's experimental remove_self_intersections on a closed input that intersects itself: the
+// faces around each intersection are removed and the holes filled (and smoothed where that
+// is enough). Nothing (std::nullopt) when the input is not a closed manifold, does not
+// intersect itself, or still does after the repair. An input vertex the repair moved counts
+// as gone: kept vertices keep their exact position.
+std::optional<RepairedInput> without_self_intersections(const SurfaceMesh& mesh) {
+  Mesh m;
+  const int nv = mesh.num_vertices();
+  for (int v = 0; v < nv; ++v) m.add_vertex({mesh.V(v, 0), mesh.V(v, 1), mesh.V(v, 2)});
+  for (int f = 0; f < mesh.num_faces(); ++f)
+    if (m.add_face(VIndex(static_cast<Mesh::size_type>(mesh.F(f, 0))),
+                   VIndex(static_cast<Mesh::size_type>(mesh.F(f, 1))),
+                   VIndex(static_cast<Mesh::size_type>(mesh.F(f, 2)))) == Mesh::null_face())
+      return std::nullopt;
+  if (!CGAL::is_closed(m) || !PMP::does_self_intersect(m)) return std::nullopt;
+  RepairedInput out;
+  {
+    std::vector<std::pair<Mesh::Face_index, Mesh::Face_index>> pairs;
+    PMP::self_intersections(m, std::back_inserter(pairs));
+    out.intersecting_pairs = pairs.size();
+  }
+  try {
+    PMP::experimental::remove_self_intersections(m);
+  } catch (const std::exception&) {
+    return std::nullopt;  // an experimental function: a failure leaves the input as it is
+  }
+  if (!CGAL::is_closed(m) || PMP::does_self_intersect(m)) return std::nullopt;
+  // Live vertices in index order: the input's first (their indices are the input ids), then
+  // the ones the hole filling added.
+  out.from_input.assign(static_cast<std::size_t>(nv), -1);
+  std::vector<int> id(m.num_vertices(), -1);
+  std::vector<Vec3> P;
+  for (const VIndex v : m.vertices()) {
+    const Point& p = m.point(v);
+    const int i = static_cast<int>(v.idx());
+    id[v.idx()] = static_cast<int>(P.size());
+    const bool kept =
+        i < nv && p.x() == mesh.V(i, 0) && p.y() == mesh.V(i, 1) && p.z() == mesh.V(i, 2);
+    if (kept) out.from_input[static_cast<std::size_t>(i)] = id[v.idx()];
+    out.to_input.push_back(kept ? i : -1);
+    P.emplace_back(p.x(), p.y(), p.z());
+  }
+  out.mesh.V.resize(static_cast<long>(P.size()), 3);
+  for (std::size_t i = 0; i < P.size(); ++i)
+    out.mesh.V.row(static_cast<long>(i)) = P[i].transpose();
+  out.mesh.F.resize(static_cast<long>(m.number_of_faces()), 3);
+  long f = 0;
+  for (const Mesh::Face_index face : m.faces()) {
+    int k = 0;
+    for (const VIndex v : CGAL::vertices_around_face(m.halfedge(face), m))
+      out.mesh.F(f, k++) = id[v.idx()];
+    ++f;
+  }
+  return out;
+}
+
 }  // namespace
 
 CopySource parse_copy_source(const std::string& name) {
@@ -708,6 +778,62 @@ CopyResult copy_symmetrize(const SurfaceMesh& mesh, const SkeletonGraph& skeleto
                            const std::vector<EndNodePair>& pairs, const CopyOptions& opt) {
   Stopwatch total, clock;
   detail::check_symmetrize_inputs(mesh, skeleton_in, "copy_symmetrize");
+  // A self-intersecting input is repaired first, and the copies are made on the repaired
+  // surface by the same call; its maps are then composed with the repair's.
+  if (opt.repair_self_intersections) {
+    std::optional<RepairedInput> repaired = without_self_intersections(mesh);
+    const double repair_seconds = clock.seconds();
+    if (repaired) {
+      SkeletonGraph skeleton = skeleton_in;  // samples in the repaired mesh's ids
+      if (skeleton.has_samples())
+        for (auto& samples : skeleton.samples) {
+          std::vector<int> kept;
+          for (const int v : samples)
+            if (const int k = repaired->from_input[static_cast<std::size_t>(v)]; k >= 0)
+              kept.push_back(k);
+          std::sort(kept.begin(), kept.end());
+          samples = std::move(kept);
+        }
+      CopyOptions inner = opt;
+      inner.repair_self_intersections = false;
+      CopyResult r = copy_symmetrize(repaired->mesh, skeleton, backbone, pairs, inner);
+      // Where no limb could be copied on it either, the input is left as it was (below): a
+      // repair is not what the caller asked for.
+      if (r.copied.empty()) {
+        CopyOptions plain = opt;
+        plain.repair_self_intersections = false;
+        CopyResult unchanged = copy_symmetrize(mesh, skeleton_in, backbone, pairs, plain);
+        unchanged.warnings.insert(
+            unchanged.warnings.begin(),
+            "copy: no limb could be copied on the input repaired where it intersects "
+            "itself either; the input is left unrepaired");
+        unchanged.seconds.repair = repair_seconds;
+        unchanged.seconds.total = total.seconds();
+        return unchanged;
+      }
+      const int gone = static_cast<int>(
+          std::count(repaired->from_input.begin(), repaired->from_input.end(), -1));
+      std::vector<int> old_to_new(static_cast<std::size_t>(mesh.num_vertices()), -1);
+      for (std::size_t v = 0; v < old_to_new.size(); ++v)
+        if (const int k = repaired->from_input[v]; k >= 0)
+          old_to_new[v] = r.vertex_map_old_to_new[static_cast<std::size_t>(k)];
+      r.vertex_map_old_to_new = std::move(old_to_new);
+      auto to_input = [&](int k) {
+        return k < 0 ? -1 : repaired->to_input[static_cast<std::size_t>(k)];
+      };
+      for (int& k : r.vertex_map_new_to_old) k = to_input(k);
+      for (int& k : r.copy_of) k = to_input(k);
+      r.warnings.insert(r.warnings.begin(), "copy: the input intersects itself (" +
+                                                std::to_string(repaired->intersecting_pairs) +
+                                                " face pairs); repaired there first, " +
+                                                std::to_string(gone) +
+                                                " input vertices removed or moved");
+      r.seconds.repair = repair_seconds;
+      r.seconds.total = total.seconds();
+      return r;
+    }
+  }
+  clock.restart();
   if (!(opt.body_radius_factor > 1.0) || !(opt.cap_depth_radii > 0) || !(opt.min_lateral_fraction >= 0) ||
       !(opt.free_tip_radii >= 0) || !(opt.auto_area_tolerance >= 0) || !(opt.torso_shift_radii >= 0) ||
       !(opt.torso_trim > 0 && opt.torso_trim <= 1))
@@ -869,13 +995,16 @@ CopyResult copy_symmetrize(const SurfaceMesh& mesh, const SkeletonGraph& skeleto
       r.warnings.push_back("copy: the input is not a closed manifold; limbs are copied but the output may be open");
     } else {
       // The union with a mirrored limb needs a body that does not intersect itself; say so once
-      // when the input does (the TOSCA 5k meshes have 6–59 intersecting face pairs each, and
-      // every pair was skipped with a per-limb message that blamed the cut).
+      // when the input does and was not repaired (the TOSCA 5k meshes have 6–395 intersecting
+      // face pairs each, and every pair was skipped with a per-limb message that blamed the
+      // cut).
       w_clean = !PMP::does_self_intersect(m0);
       if (!w_clean)
         r.warnings.push_back(
-            "copy: the input intersects itself; a limb is copied only where the body without it "
-            "does not (repair the mesh to copy the others)");
+            std::string("copy: the input intersects itself") +
+            (opt.repair_self_intersections ? " and CGAL's repair left intersections" : "") +
+            "; a limb is copied only where the body without it does not (repair the mesh "
+            "to copy the others)");
     }
   }
   for (std::size_t ji = 0; ji < jobs.size(); ++ji) {

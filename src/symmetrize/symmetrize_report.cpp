@@ -212,9 +212,13 @@ void write_copy_report(const std::string& path, const CopyResult& r, int input_v
                     {"free_tip_radii", options.free_tip_radii},
                     {"tangent_window_radii", options.tangent_window_radii},
                     {"torso_shift_radii", options.torso_shift_radii},
-                    {"torso_trim", options.torso_trim}};
-  json seconds = {{"correspondence", r.seconds.correspondence}, {"regions", r.seconds.regions},
-                  {"surgery", r.seconds.surgery}, {"symmetrize", r.seconds.total}};
+                    {"torso_trim", options.torso_trim},
+                    {"repair_self_intersections", options.repair_self_intersections}};
+  json seconds = {{"repair", r.seconds.repair},
+                  {"correspondence", r.seconds.correspondence},
+                  {"regions", r.seconds.regions},
+                  {"surgery", r.seconds.surgery},
+                  {"symmetrize", r.seconds.total}};
   write_report_tail(path, doc, seconds, info, r.warnings, r.symmetric_map);
 }
 

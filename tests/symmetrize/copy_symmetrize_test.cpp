@@ -376,11 +376,13 @@ TEST_CASE("count_self_intersections finds a crossing", "[copy][mesh]") {
 }
 
 TEST_CASE("copy mode on a self-intersecting input says so once and loses nothing", "[copy][real]") {
-  // TOSCA's 5k cat intersects itself (6 face pairs): no limb can be united with the body, and
-  // each skipped pair used to be blamed on "the capped body".
+  // TOSCA's 5k cat intersects itself (6 face pairs): unrepaired, no limb can be united with
+  // the body, and each skipped pair used to be blamed on "the capped body".
   const SurfaceMesh mesh = read_mesh(shared_data("meshes/tosca_5k/cat0.off"));
   REQUIRE(count_self_intersections(mesh, 10) > 0);
-  const CopyRun c = run_copy(mesh);
+  CopyOptions co;
+  co.repair_self_intersections = false;
+  const CopyRun c = run_copy(mesh, co);
   int input_warnings = 0;
   for (const auto& w : c.result.warnings)
     input_warnings += w.find("the input intersects itself") != std::string::npos;
@@ -399,4 +401,50 @@ TEST_CASE("copy mode on a self-intersecting input says so once and loses nothing
     return t;
   };
   CHECK(triangles(c.result.mesh) == triangles(mesh));
+}
+
+// With the repair (the default), the same self-intersecting inputs get their limbs copied:
+// before it, copy mode copied nothing on any TOSCA 5k mesh but the wolves, nor on CGAL camel.
+TEST_CASE("copy mode repairs a self-intersecting input and copies on it", "[copy][real]") {
+  for (const char* file :
+       {"meshes/tosca_5k/david0.off", "meshes/tosca_5k/horse0.off", "meshes/cgal/camel.off"}) {
+    INFO(file);
+    const SurfaceMesh mesh = read_mesh(shared_data(file));
+    REQUIRE(count_self_intersections(mesh, 10) > 0);
+    const CopyRun c = run_copy(mesh);
+    const CopyResult& r = c.result;
+    for (const auto& w : r.warnings) WARN(w);
+    int repair_warnings = 0;
+    for (const auto& w : r.warnings)
+      repair_warnings += w.find("repaired there first") != std::string::npos;
+    CHECK(repair_warnings == 1);
+    CHECK(r.seconds.repair > 0);
+    CHECK_FALSE(r.copied.empty());
+    check_valid(r.mesh);  // closed, manifold, one piece, no self-intersection
+    check_maps(mesh, r);  // kept vertices exactly where they were, maps inverse
+    // The repair takes only what it must: beyond the replaced limbs' surfaces, at most 2% of
+    // the input's vertices are gone (measured: 4–27 vertices).
+    int copied_away = 0;
+    for (const CopiedBranch& b : r.copied) copied_away += b.removed_vertices;
+    const int lost = static_cast<int>(
+        std::count(r.vertex_map_old_to_new.begin(), r.vertex_map_old_to_new.end(), -1));
+    CHECK(lost <= copied_away + mesh.num_vertices() / 50);
+    for (const int k : r.copy_of) CHECK(k < mesh.num_vertices());
+  }
+}
+
+TEST_CASE("copy mode leaves a self-intersecting input unrepaired when nothing can be copied on it",
+          "[copy][real]") {
+  // TOSCA victoria1 (310 intersecting face pairs): repaired, both pairs' unions still
+  // intersect themselves (Epick's rounded intersection points). Should a later change let
+  // them succeed, this test needs another such input.
+  const SurfaceMesh mesh = read_mesh(shared_data("meshes/tosca_5k/victoria1.off"));
+  const CopyRun c = run_copy(mesh);
+  const CopyResult& r = c.result;
+  REQUIRE(r.copied.empty());
+  int notes = 0;
+  for (const auto& w : r.warnings) notes += w.find("left unrepaired") != std::string::npos;
+  CHECK(notes == 1);
+  CHECK(r.mesh.V == mesh.V);
+  CHECK(r.mesh.num_faces() == mesh.num_faces());
 }

@@ -106,6 +106,21 @@ assert all(c == 1 and e[(b, a)] == 1 for (a, b), c in e.items()), "output not cl
 PY
 expect 2 "--from bad value" -- "$tool" "$mesh" -o "$work/x.off" --mode copy --from up
 expect 1 "--from without copy mode" -- "$tool" "$mesh" -o "$work/x.off" --from left
+expect 1 "--no-repair without copy mode" -- "$tool" "$mesh" -o "$work/x.off" --no-repair
+# A self-intersecting input (CGAL camel, 20 face pairs) is repaired before copying, and the
+# report says so; with --no-repair nothing can be copied on it.
+expect 0 "copy mode, self-intersecting input" -- "$tool" "$data/meshes/cgal/camel.off" -o "$work/camel.off" --mode copy --report "$work/cc.json" -q
+expect 0 "copy mode --no-repair" -- "$tool" "$data/meshes/cgal/camel.off" -o "$work/camel0.off" --mode copy --no-repair --report "$work/cc0.json" -q
+python3 - "$work/cc.json" "$work/cc0.json" <<'PY' || fails=$((fails+1))
+import json, sys
+d, d0 = json.load(open(sys.argv[1])), json.load(open(sys.argv[2]))
+assert d["options"]["repair_self_intersections"] is True and d0["options"]["repair_self_intersections"] is False
+assert d["seconds"]["repair"] > 0 and d0["seconds"]["repair"] == 0
+assert sum("repaired there first" in w for w in d["warnings"]) == 1, d["warnings"]
+assert len(d["copied"]) >= 1 and len(d0["copied"]) == 0
+assert d0["vertices"]["input"] == d0["vertices"]["output"]
+assert sum(x < 0 for x in d["vertex_map_old_to_new"]) < d["vertices"]["input"] // 10
+PY
 expect 1 "--skeleton-out in copy mode" -- "$tool" "$mesh" -o "$work/x.off" --mode copy --skeleton-out "$work/s2.json"
 [ -e "$work/x.off" ] && { echo "FAIL output written on a copy-mode error"; fails=$((fails+1)); }
 # Extrinsic straightening and the gradual sequence.

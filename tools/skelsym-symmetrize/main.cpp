@@ -133,6 +133,10 @@ int main(int argc, char** argv) {
       ->capture_default_str()
       ->check(CLI::IsMember({"left", "right", "auto"}));
   cg->add_flag("!--no-synthesize", copt.synthesize_missing, "do not synthesize a lateral limb whose partner is missing");
+  cg->add_flag("!--no-repair", copt.repair_self_intersections,
+               "do not repair a self-intersecting input before copying (then a limb is copied only "
+               "where the body "
+               "without it does not intersect itself)");
   auto* ex = app.add_option_group("Skeleton", "when the skeleton is extracted here (see skelsym-skeleton)");
   ex->add_flag("--largest-component", sk.repair.keep_largest_component, "keep the largest component");
   ex->add_option("--prune-length", sk.prune.min_branch_length, "prune end branches shorter than this")
@@ -142,8 +146,9 @@ int main(int argc, char** argv) {
 
   return tool::run(app, argc, argv, [&] {
     const bool copy = mode == "copy";
-    if (!copy && (app.count("--from") > 0 || !copt.synthesize_missing))
-      throw InvalidInput("--from and --no-synthesize need --mode copy");
+    if (!copy &&
+        (app.count("--from") > 0 || !copt.synthesize_missing || !copt.repair_self_intersections))
+      throw InvalidInput("--from, --no-synthesize and --no-repair need --mode copy");
     if (copy && !skeleton_out.empty())
       throw InvalidInput("--skeleton-out is for average mode (copy mode does not edit the skeleton)");
     copt.from = parse_copy_source(from);

@@ -66,6 +66,14 @@ struct CopyOptions {
   /// itself: skeleton junctions sit off the body's plane, towards their limbs. 0 = off.
   double torso_shift_radii = 0.5;
   double torso_trim = 0.8;  ///< fraction of the torso vertices kept (the nearest) in that fit
+  /// A closed input that intersects itself (touching thighs, fingers: every TOSCA 5k mesh
+  /// but the wolves, CGAL camel) cannot be united with a mirrored limb. With this on, it is
+  /// first repaired where it intersects (CGAL's experimental remove_self_intersections: the
+  /// faces there removed, the holes filled and smoothed), and the copies are made on the
+  /// repaired surface; input vertices the repair removed or moved count as removed in the
+  /// vertex maps. Off, or where the repair leaves intersections, a limb is copied only where
+  /// the body without it does not intersect itself.
+  bool repair_self_intersections = true;
   ProgressCallback progress;  ///< stage "copy", once per limb
 };
 
@@ -85,14 +93,16 @@ struct CopiedBranch {
 };
 
 struct CopyTimings {
+  double repair = 0;  ///< the self-intersection repair (CopyOptions::repair_self_intersections)
   double correspondence = 0, regions = 0, surgery = 0, total = 0;
 };
 
 /// The output and what was done.
 struct CopyResult {
   SurfaceMesh mesh;  ///< V and F only (attributes are dropped: the faces are new)
-  /// #V_in: the output id of each input vertex, −1 where it was removed (a replaced limb, or
-  /// swallowed by a union). Kept vertices keep their exact position.
+  /// #V_in: the output id of each input vertex, −1 where it was removed (a replaced limb,
+  /// swallowed by a union, or removed or moved by the self-intersection repair). Kept vertices
+  /// keep their exact position.
   std::vector<int> vertex_map_old_to_new;
   /// #V_out: the input vertex at each output vertex's position, −1 for new vertices.
   std::vector<int> vertex_map_new_to_old;
@@ -119,7 +129,9 @@ struct CopyResult {
 /// it was, with a warning. Deterministic.
 /// \param skeleton the mesh's skeleton; `samples` (vertex ids of `mesh`) give which surface
 ///        belongs to which limb; vertices no node lists are assigned to the nearest node
-/// \pre for a closed output, `mesh` is closed, manifold and free of self-intersections
+/// \pre for a closed output, `mesh` is closed and manifold; a self-intersecting `mesh` is
+///      repaired first (`options.repair_self_intersections`), and where that fails, a limb is
+///      copied only where the body without it does not intersect itself
 /// \throw InvalidInput for an empty mesh, non-finite coordinates, bad indices, a skeleton of
 ///        another mesh, a backbone that is not a path, or no usable pair (the mirror plane is
 ///        estimated from the pairs).
