@@ -1113,9 +1113,30 @@ CopyResult copy_symmetrize(const SurfaceMesh& mesh, const SkeletonGraph& skeleto
                                            CGAL::parameters::throw_on_self_intersection(true)))
         failure = "the union is not a manifold";
       if (failure.empty() && components(out) != cc_before) failure = "the copy does not touch the body";
-      // Corefinement rounds intersection points to doubles (Epick): rarely that makes the
-      // result intersect itself; such a limb is not taken, so the output stays valid.
-      if (failure.empty() && PMP::does_self_intersect(out)) failure = "the union intersects itself";
+      // Corefinement rounds intersection points to doubles (Epick), and that can make the
+      // result intersect itself along the new seam. With the repair on, the seam is repaired
+      // as the input is (CGAL's remove_self_intersections); a limb whose union stays
+      // self-intersecting is not taken, so the output stays valid.
+      if (failure.empty() && PMP::does_self_intersect(out)) {
+        bool repaired = false;
+        if (opt.repair_self_intersections) {
+          Mesh fixed = out;
+          try {
+            PMP::experimental::remove_self_intersections(fixed);
+            repaired = CGAL::is_closed(fixed) && components(fixed) == cc_before &&
+                       !PMP::does_self_intersect(fixed);
+          } catch (const std::exception&) {
+            repaired = false;
+          }
+          if (repaired) {
+            out = std::move(fixed);
+            r.warnings.push_back(
+                "copy: " + what +
+                ": the union intersected itself where it was rounded; repaired there");
+          }
+        }
+        if (!repaired) failure = "the union intersects itself";
+      }
     } catch (const std::exception& e) {
       failure = std::string("CGAL: ") + e.what();
     }

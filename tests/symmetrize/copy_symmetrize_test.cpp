@@ -448,3 +448,24 @@ TEST_CASE("copy mode leaves a self-intersecting input unrepaired when nothing ca
   CHECK(r.mesh.V == mesh.V);
   CHECK(r.mesh.num_faces() == mesh.num_faces());
 }
+
+TEST_CASE("copy mode repairs a union that its rounding made intersect itself", "[copy][real]") {
+  // TOSCA wolf0 does not intersect itself, but its copied leg's union with the body did (the
+  // corefinement's intersection points rounded to doubles): the limb was skipped.
+  const SurfaceMesh mesh = read_mesh(shared_data("meshes/tosca_5k/wolf0.off"));
+  REQUIRE(count_self_intersections(mesh, 10) == 0);
+  CopyOptions off;
+  off.repair_self_intersections = false;
+  const CopyRun plain = run_copy(mesh, off);
+  CHECK(plain.result.copied.empty());
+  const CopyRun c = run_copy(mesh);
+  const CopyResult& r = c.result;
+  for (const auto& w : r.warnings) WARN(w);
+  int seam_repairs = 0;
+  for (const auto& w : r.warnings)
+    seam_repairs += w.find("where it was rounded; repaired there") != std::string::npos;
+  CHECK(seam_repairs >= 1);
+  CHECK(static_cast<int>(r.copied.size()) >= seam_repairs);
+  check_valid(r.mesh);
+  check_maps(mesh, r);
+}

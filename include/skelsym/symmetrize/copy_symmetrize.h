@@ -72,7 +72,9 @@ struct CopyOptions {
   /// faces there removed, the holes filled and smoothed), and the copies are made on the
   /// repaired surface; input vertices the repair removed or moved count as removed in the
   /// vertex maps. Off, or where the repair leaves intersections, a limb is copied only where
-  /// the body without it does not intersect itself.
+  /// the body without it does not intersect itself. On, a union that the corefinement's
+  /// rounding made intersect itself along its seam is repaired the same way instead of the
+  /// limb being skipped.
   bool repair_self_intersections = true;
   ProgressCallback progress;  ///< stage "copy", once per limb
 };
