@@ -24,6 +24,7 @@
 #include <CGAL/Polygon_mesh_processing/border.h>
 #include <CGAL/Polygon_mesh_processing/connected_components.h>
 #include <CGAL/Polygon_mesh_processing/corefinement.h>
+#include <CGAL/Polygon_mesh_processing/repair_degeneracies.h>
 #include <CGAL/Polygon_mesh_processing/repair_self_intersections.h>
 #include <CGAL/Polygon_mesh_processing/self_intersections.h>
 #include <CGAL/Polygon_mesh_processing/triangulate_hole.h>
@@ -701,6 +702,22 @@ PlaneNormals plane_normals(const SkeletonGraph& g, const std::vector<std::vector
   return out;
 }
 
+// CGAL's experimental remove_self_intersections, after CGAL's remove_degenerate_faces: the
+// repair's smoothing requires a mesh without degenerate faces. Only builds with CGAL's checks
+// enforce that precondition (they threw on TOSCA wolf0's union, whose rounded seam has
+// degenerate faces, where a Release build went on and succeeded), so without this step the
+// two builds gave different outputs. True when m is then closed and free of
+// self-intersections.
+bool remove_intersections(Mesh& m) {
+  try {
+    if (!PMP::remove_degenerate_faces(m)) return false;
+    PMP::experimental::remove_self_intersections(m);
+  } catch (const std::exception&) {
+    return false;  // an experimental function: a failure leaves the caller's mesh as it was
+  }
+  return CGAL::is_closed(m) && !PMP::does_self_intersect(m);
+}
+
 // The input with its self-intersections removed, and how its vertices relate to the input's.
 struct RepairedInput {
   SurfaceMesh mesh;
@@ -730,12 +747,7 @@ std::optional<RepairedInput> without_self_intersections(const SurfaceMesh& mesh)
     PMP::self_intersections(m, std::back_inserter(pairs));
     out.intersecting_pairs = pairs.size();
   }
-  try {
-    PMP::experimental::remove_self_intersections(m);
-  } catch (const std::exception&) {
-    return std::nullopt;  // an experimental function: a failure leaves the input as it is
-  }
-  if (!CGAL::is_closed(m) || PMP::does_self_intersect(m)) return std::nullopt;
+  if (!remove_intersections(m)) return std::nullopt;
   // Live vertices in index order: the input's first (their indices are the input ids), then
   // the ones the hole filling added.
   out.from_input.assign(static_cast<std::size_t>(nv), -1);
@@ -1121,13 +1133,7 @@ CopyResult copy_symmetrize(const SurfaceMesh& mesh, const SkeletonGraph& skeleto
         bool repaired = false;
         if (opt.repair_self_intersections) {
           Mesh fixed = out;
-          try {
-            PMP::experimental::remove_self_intersections(fixed);
-            repaired = CGAL::is_closed(fixed) && components(fixed) == cc_before &&
-                       !PMP::does_self_intersect(fixed);
-          } catch (const std::exception&) {
-            repaired = false;
-          }
+          repaired = remove_intersections(fixed) && components(fixed) == cc_before;
           if (repaired) {
             out = std::move(fixed);
             r.warnings.push_back(
