@@ -713,7 +713,7 @@ bool remove_intersections(Mesh& m) {
     if (!PMP::remove_degenerate_faces(m)) return false;
     PMP::experimental::remove_self_intersections(m);
   } catch (const std::exception&) {
-    return false;  // an experimental function: a failure leaves the caller's mesh as it was
+    return false;  // an experimental function; the callers repair a copy, so nothing is lost
   }
   return CGAL::is_closed(m) && !PMP::does_self_intersect(m);
 }
