@@ -42,6 +42,12 @@ CopyRun run_copy(const SurfaceMesh& mesh, const CopyOptions& co = {}) {
 // The generated figures' mirror plane is x = 0 (figure_generator.h).
 Vec3 mirror_x(const Vec3& p) { return {-p.x(), p.y(), p.z()}; }
 
+// How many of the result's warnings contain `text`.
+int warnings_with(const CopyResult& r, const std::string& text) {
+  return static_cast<int>(
+      std::count_if(r.warnings.begin(), r.warnings.end(),
+                    [&](const std::string& w) { return w.find(text) != std::string::npos; }));
+}
 
 // Closed, manifold, oriented, one piece, no self-intersection.
 void check_valid(const SurfaceMesh& m) {
@@ -383,10 +389,7 @@ TEST_CASE("copy mode on a self-intersecting input says so once and loses nothing
   CopyOptions co;
   co.repair_self_intersections = false;
   const CopyRun c = run_copy(mesh, co);
-  int input_warnings = 0;
-  for (const auto& w : c.result.warnings)
-    input_warnings += w.find("the input intersects itself") != std::string::npos;
-  CHECK(input_warnings == 1);
+  CHECK(warnings_with(c.result, "the input intersects itself") == 1);
   CHECK(c.result.copied.empty());
   CHECK(c.result.mesh.V == mesh.V);
   // The same oriented triangles (the output lists them in its own order).
@@ -414,10 +417,7 @@ TEST_CASE("copy mode repairs a self-intersecting input and copies on it", "[copy
     const CopyRun c = run_copy(mesh);
     const CopyResult& r = c.result;
     for (const auto& w : r.warnings) WARN(w);
-    int repair_warnings = 0;
-    for (const auto& w : r.warnings)
-      repair_warnings += w.find("repaired there first") != std::string::npos;
-    CHECK(repair_warnings == 1);
+    CHECK(warnings_with(r, "repaired there first") == 1);
     CHECK(r.seconds.repair > 0);
     CHECK_FALSE(r.copied.empty());
     check_valid(r.mesh);  // closed, manifold, one piece, no self-intersection
@@ -442,9 +442,7 @@ TEST_CASE("copy mode leaves a self-intersecting input unrepaired when nothing ca
   const CopyRun c = run_copy(mesh);
   const CopyResult& r = c.result;
   REQUIRE(r.copied.empty());
-  int notes = 0;
-  for (const auto& w : r.warnings) notes += w.find("left unrepaired") != std::string::npos;
-  CHECK(notes == 1);
+  CHECK(warnings_with(r, "left unrepaired") == 1);
   CHECK(r.mesh.V == mesh.V);
   CHECK(r.mesh.num_faces() == mesh.num_faces());
 }
@@ -461,9 +459,7 @@ TEST_CASE("copy mode repairs a union that its rounding made intersect itself", "
   const CopyRun c = run_copy(mesh);
   const CopyResult& r = c.result;
   for (const auto& w : r.warnings) WARN(w);
-  int seam_repairs = 0;
-  for (const auto& w : r.warnings)
-    seam_repairs += w.find("where it was rounded; repaired there") != std::string::npos;
+  const int seam_repairs = warnings_with(r, "where it was rounded; repaired there");
   CHECK(seam_repairs >= 1);
   CHECK(static_cast<int>(r.copied.size()) >= seam_repairs);
   check_valid(r.mesh);
