@@ -792,9 +792,10 @@ CopyResult copy_symmetrize(const SurfaceMesh& mesh, const SkeletonGraph& skeleto
   detail::check_symmetrize_inputs(mesh, skeleton_in, "copy_symmetrize");
   // A self-intersecting input is repaired first, and the copies are made on the repaired
   // surface by the same call; its maps are then composed with the repair's.
+  double repair_seconds = 0;  // also spent when the repair did not succeed
   if (opt.repair_self_intersections) {
     std::optional<RepairedInput> repaired = without_self_intersections(mesh);
-    const double repair_seconds = clock.seconds();
+    repair_seconds = clock.seconds();
     if (repaired) {
       SkeletonGraph skeleton = skeleton_in;  // samples in the repaired mesh's ids
       if (skeleton.has_samples())
@@ -853,6 +854,7 @@ CopyResult copy_symmetrize(const SurfaceMesh& mesh, const SkeletonGraph& skeleto
                        "the other fractions >= 0");
 
   CopyResult r;
+  r.seconds.repair = repair_seconds;
   report_progress(opt.progress, "copy", 0);
   r.correspondence = match_skeleton_sides(skeleton_in, backbone, pairs, opt.correspondence);
   const SkeletonCorrespondence& c = r.correspondence;

@@ -116,6 +116,7 @@ import json, sys
 d, d0 = json.load(open(sys.argv[1])), json.load(open(sys.argv[2]))
 assert d["options"]["repair_self_intersections"] is True and d0["options"]["repair_self_intersections"] is False
 assert d["seconds"]["repair"] > 0 and d0["seconds"]["repair"] == 0
+assert d["seconds"]["repair"] <= d["seconds"]["symmetrize"]
 assert sum("repaired there first" in w for w in d["warnings"]) == 1, d["warnings"]
 assert len(d["copied"]) >= 1 and len(d0["copied"]) == 0
 assert d0["vertices"]["input"] == d0["vertices"]["output"]

@@ -95,7 +95,8 @@ struct CopiedBranch {
 };
 
 struct CopyTimings {
-  double repair = 0;  ///< the self-intersection repair (CopyOptions::repair_self_intersections)
+  double repair = 0;  ///< the self-intersection repair (CopyOptions::repair_self_intersections),
+                      ///< also when it failed
   double correspondence = 0, regions = 0, surgery = 0, total = 0;
 };
 
