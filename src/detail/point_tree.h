@@ -197,7 +197,7 @@ class PointTree {
         if (i < capacity_) dists_[i] = dists_[i - 1], indices_[i] = indices_[i - 1];
       if (i < capacity_) dists_[i] = dist, indices_[i] = index;
       if (count_ < capacity_) ++count_;
-      return true;  // the search goes on
+      return true;  // nanoflann's contract: false would end the search; a k-NN search needs all
     }
 
    private:

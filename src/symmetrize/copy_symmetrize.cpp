@@ -740,11 +740,12 @@ std::optional<RepairedInput> without_self_intersections(const SurfaceMesh& mesh)
                    VIndex(static_cast<Mesh::size_type>(mesh.F(f, 1))),
                    VIndex(static_cast<Mesh::size_type>(mesh.F(f, 2)))) == Mesh::null_face())
       return std::nullopt;
-  if (!CGAL::is_closed(m) || !PMP::does_self_intersect(m)) return std::nullopt;
+  if (!CGAL::is_closed(m)) return std::nullopt;
   RepairedInput out;
-  {
+  {  // one pass finds them and counts them (the warning gives the count)
     std::vector<std::pair<Mesh::Face_index, Mesh::Face_index>> pairs;
     PMP::self_intersections(m, std::back_inserter(pairs));
+    if (pairs.empty()) return std::nullopt;
     out.intersecting_pairs = pairs.size();
   }
   if (!remove_intersections(m)) return std::nullopt;

@@ -638,10 +638,9 @@ class MirrorPairing {
         if (wide > 0 && !reaches_further_[static_cast<std::size_t>(i)]) continue;
         // A wide round takes only neighbours within max_offset, and asks the tree for no
         // others: among sparse left-overs its 2K-32K nearest reach far beyond that.
-        if (wide > 0)
-          tree.knn_within(VS_.row(i).transpose(), k, max_offset * max_offset, rows, d2);
-        else
-          tree.knn(VS_.row(i).transpose(), k, rows, d2);
+        tree.knn_within(
+            VS_.row(i).transpose(), k,
+            wide > 0 ? max_offset * max_offset : std::numeric_limits<double>::infinity(), rows, d2);
         const bool full = rows.size() == k && d2.back() <= max_offset * max_offset;
         chunk_saturated[begin / chunk] |= full;
         if (wide > 0) reaches_further_[static_cast<std::size_t>(i)] = full;
