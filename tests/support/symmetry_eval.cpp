@@ -428,6 +428,59 @@ SymmetryMapScore score_symmetric_map(const SurfaceMesh& mesh, const std::vector<
   return score_symmetric_map(mesh, sym, gt_pairs, o);
 }
 
+GeodesicDistortion geodesic_distortion(const SurfaceMesh& mesh,
+                                       const std::vector<std::array<int, 2>>& pairs,
+                                       int max_landmarks) {
+  if (max_landmarks < 2)
+    throw InvalidInput("geodesic_distortion: max_landmarks is " + std::to_string(max_landmarks) +
+                       "; two landmarks at least");
+  const int n = mesh.num_vertices();
+  for (std::size_t k = 0; k < pairs.size(); ++k)
+    for (const int v : pairs[k])
+      if (v < 0 || v >= n)
+        throw InvalidInput("geodesic_distortion: pair " + std::to_string(k) + " has vertex " +
+                           std::to_string(v) + ", outside [0, " + std::to_string(n) + ")");
+  GeodesicDistortion out;
+  const std::vector<std::size_t> pick = even_subsample(pairs.size(), max_landmarks);
+  out.landmarks = static_cast<int>(pick.size());
+  if (pick.size() < 2) return out;
+  GeodesicSolver solver(mesh);
+  const double scale = std::sqrt(surface_area(mesh));
+  double sum = 0.0;
+  long counted = 0;
+  for (const std::size_t k : pick) {
+    const std::vector<double> from_a = solver.distances({pairs[k][0]});
+    const std::vector<double> from_image = solver.distances({pairs[k][1]});
+    for (const std::size_t l : pick) {
+      if (l == k) continue;
+      const double d = from_a[pairs[l][0]], e = from_image[pairs[l][1]];
+      if (!std::isfinite(d) || !std::isfinite(e)) {
+        ++out.unreachable;
+        continue;
+      }
+      sum += std::abs(d - e);
+      ++counted;
+    }
+  }
+  out.mean = counted > 0 ? sum / (static_cast<double>(counted) * scale) : 0.0;
+  return out;
+}
+
+GeodesicDistortion geodesic_distortion(const SurfaceMesh& mesh, const std::vector<int>& sym,
+                                       const std::vector<std::array<int, 2>>& at,
+                                       int max_landmarks) {
+  check_map(sym, mesh.num_vertices(), "geodesic_distortion");
+  std::vector<std::array<int, 2>> pairs;
+  pairs.reserve(at.size());
+  for (const auto& p : at) {
+    if (p[0] < 0 || p[0] >= mesh.num_vertices())
+      throw InvalidInput("geodesic_distortion: landmark " + std::to_string(p[0]) +
+                         " is outside [0, " + std::to_string(mesh.num_vertices()) + ")");
+    pairs.push_back({p[0], sym[p[0]]});
+  }
+  return geodesic_distortion(mesh, pairs, max_landmarks);
+}
+
 double involution_violation(const std::vector<int>& sym) {
   if (sym.empty()) return 0.0;
   check_map(sym, static_cast<int>(sym.size()), "involution_violation");

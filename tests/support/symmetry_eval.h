@@ -185,6 +185,33 @@ SymmetryMapScore score_symmetric_map(const SurfaceMesh& mesh, const std::vector<
                                      const std::vector<std::array<int, 2>>& gt_pairs,
                                      double threshold = 0.05);
 
+/// What `geodesic_distortion` measured.
+struct GeodesicDistortion {
+  /// Mean over ordered landmark pairs (a, b), a ≠ b, of |d(a, b) − d(f(a), f(b))|, in units
+  /// of sqrt(surface area): 0 for an isometry of the mesh's (discrete) metric.
+  double mean = 0.0;
+  int landmarks = 0;    ///< landmarks a used (the pairs, evenly thinned)
+  int unreachable = 0;  ///< landmark pairs left out: some distance was infinite
+};
+
+/// \brief How far a self-map is from preserving geodesic distances, on landmarks.
+///
+/// An intrinsic symmetry is an isometry, so this measures a symmetric map against the surface
+/// itself, without a ground truth; and it measures a ground truth too. Landmarks are the
+/// first entries of `pairs`, evenly thinned to at most `max_landmarks`; cost: two full
+/// geodesic queries per landmark (one from a, one from f(a)).
+/// \param pairs (a, f(a)) pairs: a ground truth's, or `{a, sym[a]}` for a map `sym`
+/// \throw InvalidInput for an index outside the mesh or max_landmarks < 2.
+GeodesicDistortion geodesic_distortion(const SurfaceMesh& mesh,
+                                       const std::vector<std::array<int, 2>>& pairs,
+                                       int max_landmarks = 100);
+
+/// `geodesic_distortion` of a dense map `sym` at the first vertices of `at` (a ground truth's
+/// pairs, so that a map and the ground truth are measured on the same landmarks).
+GeodesicDistortion geodesic_distortion(const SurfaceMesh& mesh, const std::vector<int>& sym,
+                                       const std::vector<std::array<int, 2>>& at,
+                                       int max_landmarks = 100);
+
 /// \brief Fraction of i with sym[sym[i]] != i (0 for an involution).
 /// \throw InvalidInput when an entry is outside [0, sym.size()).
 double involution_violation(const std::vector<int>& sym);

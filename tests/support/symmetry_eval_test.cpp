@@ -453,6 +453,57 @@ TEST_CASE("the map score: exact small cases, censoring and input checks",
   CHECK(involution_violation({1, 0, 0}) == Approx(1.0 / 3.0));
 }
 
+TEST_CASE("geodesic distortion: zero for an isometry, small for a ground truth, large for noise",
+          "[support][eval][distortion]") {
+  // The reflection z -> -z of an icosphere maps its vertices onto vertices (the subdivision
+  // is symmetric), and it is an isometry of the mesh: distortion 0 up to rounding.
+  const SurfaceMesh sphere = icosphere(3);
+  std::vector<std::array<int, 2>> reflection;
+  for (int i = 0; i < sphere.num_vertices(); ++i) {
+    Vec3 image = sphere.V.row(i).transpose();
+    image.z() = -image.z();
+    int j = 0;
+    const double gap =
+        (sphere.V.rowwise() - image.transpose()).rowwise().squaredNorm().minCoeff(&j);
+    REQUIRE(gap < 1e-20);
+    reflection.push_back({i, j});
+  }
+  const GeodesicDistortion iso = geodesic_distortion(sphere, reflection, 60);
+  CHECK(iso.landmarks == 60);
+  CHECK(iso.unreachable == 0);
+  CHECK(iso.mean < 1e-12);
+  // The scramble i -> (i * 7919) mod n is no isometry: a random map of the unit sphere gives
+  // E|d1 - d2| / sqrt(4 pi) of about 0.19 (measured 0.191 here).
+  std::vector<int> scramble(static_cast<std::size_t>(sphere.num_vertices()));
+  for (int i = 0; i < sphere.num_vertices(); ++i)
+    scramble[i] = static_cast<int>((static_cast<long>(i) * 7919) % sphere.num_vertices());
+  const GeodesicDistortion noise = geodesic_distortion(sphere, scramble, reflection, 60);
+  CHECK(noise.mean > 0.1);
+
+  // TOSCA david0 (pose 0, isometric): its ground truth preserves geodesics to well under 1% of
+  // sqrt(area) (measured 2026-12-24: 0.0028 on 100 of its 5000 pairs), and a map that sends each
+  // vertex to one half the index range away does not. The identity is an isometry as well:
+  // distortion alone does not say that a map is a symmetry (the score against a ground truth does).
+  const std::string base = shared_data("meshes/tosca_5k/david0");
+  const SurfaceMesh david = read_mesh(base + ".off");
+  const auto gt = read_tosca_5k_pairs(base, david.num_vertices());
+  const GeodesicDistortion truth = geodesic_distortion(david, gt);
+  WARN("david0 ground truth: distortion " << truth.mean << " on " << truth.landmarks
+                                          << " landmarks");
+  CHECK(truth.landmarks == 100);
+  CHECK(truth.mean > 0.0);
+  CHECK(truth.mean < 0.01);
+  CHECK(geodesic_distortion(david, identity_map(david.num_vertices()), gt).mean == 0.0);
+  std::vector<int> shifted(static_cast<std::size_t>(david.num_vertices()));
+  for (int i = 0; i < david.num_vertices(); ++i)
+    shifted[i] = (i + david.num_vertices() / 2) % david.num_vertices();
+  CHECK(geodesic_distortion(david, shifted, gt).mean > 10 * truth.mean);
+
+  CHECK_THROWS_AS(geodesic_distortion(david, gt, 1), InvalidInput);
+  CHECK_THROWS_AS(geodesic_distortion(david, {{0, david.num_vertices()}, {1, 2}}), InvalidInput);
+  CHECK_THROWS_AS(geodesic_distortion(david, std::vector<int>(3, 0), gt), InvalidInput);
+}
+
 // ---------------------------------------------------------------------------------------------
 
 namespace {

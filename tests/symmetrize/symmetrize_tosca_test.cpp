@@ -6,8 +6,6 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <functional>
-#include <queue>
 #include <string>
 #include <utility>
 #include <vector>
@@ -58,49 +56,6 @@ struct ToscaChain {
   }
 };
 
-// How far `mesh` is from being intrinsically symmetric under the ground-truth pairs: for 20
-// ground-truth pairs (a, a') as landmarks and every 7th pair (i, j), the mean of
-// |d(i, a) − d(j, a')| / √area, d the shortest path along edges.
-double intrinsic_asymmetry(const SurfaceMesh& mesh, const std::vector<std::array<int, 2>>& truth) {
-  const int n = mesh.num_vertices();
-  std::vector<std::vector<std::pair<int, double>>> adj(static_cast<std::size_t>(n));
-  double area = 0;
-  for (int f = 0; f < mesh.num_faces(); ++f) {
-    for (int k = 0; k < 3; ++k) {
-      const int a = mesh.F(f, k), b = mesh.F(f, (k + 1) % 3);
-      const double l = (mesh.V.row(a) - mesh.V.row(b)).norm();
-      adj[a].push_back({b, l});
-      adj[b].push_back({a, l});
-    }
-    area += 0.5 * (mesh.V.row(mesh.F(f, 1)) - mesh.V.row(mesh.F(f, 0)))
-                      .cross(mesh.V.row(mesh.F(f, 2)) - mesh.V.row(mesh.F(f, 0)))
-                      .norm();
-  }
-  auto distances = [&](int source) {
-    std::vector<double> d(static_cast<std::size_t>(n), 1e300);
-    using Item = std::pair<double, int>;
-    std::priority_queue<Item, std::vector<Item>, std::greater<>> q;
-    d[source] = 0;
-    q.push({0.0, source});
-    while (!q.empty()) {
-      const auto [dv, v] = q.top();
-      q.pop();
-      if (dv > d[v]) continue;
-      for (const auto& [w, l] : adj[v])
-        if (dv + l < d[w]) d[w] = dv + l, q.push({d[w], w});
-    }
-    return d;
-  };
-  double sum = 0;
-  int count = 0;
-  for (std::size_t l = 0; l < truth.size(); l += truth.size() / 20) {
-    const auto da = distances(truth[l][0]), db = distances(truth[l][1]);
-    for (std::size_t s = 0; s < truth.size(); s += 7, ++count)
-      sum += std::abs(da[truth[s][0]] - db[truth[s][1]]);
-  }
-  return sum / count / std::sqrt(area);
-}
-
 SymmetryMapScore tosca_score(const std::string& shape, double* violation) {
   return ToscaChain(shape).score(violation);
 }
@@ -147,6 +102,37 @@ TEST_CASE("TOSCA: the symmetric map against ground-truth mirror pairs", "[symmet
     CHECK(violation <= 0.05);
     CHECK(s.fraction_within >= within);
   }
+}
+
+TEST_CASE(
+    "TOSCA: on the non-isometric gorilla the map keeps geodesics better than the ground truth",
+    "[symmetrize][tosca]") {
+  // The gorilla is the one TOSCA shape short of the issue's 90% (76.6% by default, 89.0% with
+  // --refine-map). Its ground truth comes from correspondences to a template, not from its own
+  // surface: as a self-map it distorts geodesic distances 7.6 times as much as david0's does.
+  // The refined map distorts them less than that ground truth, so a map closer to it would be
+  // a less isometric one (measured 2026-12-24 on 100 of its 900 pairs, on the default output:
+  // ground truth 0.0228, default map 0.0211, refined 0.0127; david0: 0.0030 and 0.0032).
+  const ToscaChain gorilla("8_gorilla_01");
+  SymmetrizeOptions refined;
+  refined.refine_map = true;
+  const SymmetrizeResult d = gorilla.run(), r = gorilla.run(refined);
+  const double truth = geodesic_distortion(d.mesh, gorilla.ground_truth).mean;
+  const double ours = geodesic_distortion(d.mesh, d.symmetric_map, gorilla.ground_truth).mean;
+  const double ours_refined =
+      geodesic_distortion(r.mesh, r.symmetric_map, gorilla.ground_truth).mean;
+  WARN("gorilla distortion: ground truth " << truth << ", default map " << ours << ", refined "
+                                           << ours_refined);
+  CHECK(ours <= truth);
+  CHECK(ours_refined <= 0.7 * truth);
+  // On an isometric shape our map is about as isometric as the ground truth.
+  const ToscaChain david0("david0");
+  const SymmetrizeResult e = david0.run();
+  const double david_truth = geodesic_distortion(e.mesh, david0.ground_truth).mean;
+  const double david_ours = geodesic_distortion(e.mesh, e.symmetric_map, david0.ground_truth).mean;
+  WARN("david0 distortion: ground truth " << david_truth << ", default map " << david_ours);
+  CHECK(david_ours <= 2 * david_truth);
+  CHECK(truth >= 4 * david_truth);
 }
 
 TEST_CASE("TOSCA: a head turned on its neck gets a mirror plane of its own",
@@ -304,17 +290,25 @@ TEST_CASE("TOSCA evaluation, all shapes (report)", "[.tosca-eval]") {
            {"cat0", "cat"}, {"cat1", "cat"}, {"michael1", "michael"}})
     shapes.emplace_back("tosca_full " + mesh, ToscaChain("meshes/tosca_full/" + mesh + ".off",
                                                          "meshes/tosca_full/" + sym + ".sym"));
+  // The distortion columns: how far each map is from preserving geodesic distances, on 100
+  // of the ground truth's pairs (`geodesic_distortion`, on the default output), the ground
+  // truth's own first.
   SymmetrizeOptions refined;
   refined.refine_map = true;
   std::printf(
-      "| shape | pairs | default | violation | --refine-map | violation "
-      "|\n|---|---|---|---|---|---|\n");
+      "| shape | pairs | default | violation | --refine-map | violation | distortion: ground "
+      "truth | default | refined |\n|---|---|---|---|---|---|---|---|---|\n");
   for (const auto& [name, chain] : shapes) {
-    double v0 = 0, v1 = 0;
-    const SymmetryMapScore s0 = chain.score(&v0), s1 = chain.score(&v1, refined);
-    std::printf("| %s | %d | %.1f%% | %.1f%% | %.1f%% | %.1f%% |\n", name.c_str(),
-                s0.pairs_evaluated, 100 * s0.fraction_within, 100 * v0, 100 * s1.fraction_within,
-                100 * v1);
+    const SymmetrizeResult r0 = chain.run(), r1 = chain.run(refined);
+    const SymmetryMapScore s0 = score_symmetric_map(r0.mesh, r0.symmetric_map, chain.ground_truth);
+    const SymmetryMapScore s1 = score_symmetric_map(r1.mesh, r1.symmetric_map, chain.ground_truth);
+    std::printf("| %s | %d | %.1f%% | %.1f%% | %.1f%% | %.1f%% | %.4f | %.4f | %.4f |\n",
+                name.c_str(), s0.pairs_evaluated, 100 * s0.fraction_within,
+                100 * r0.involution_violation, 100 * s1.fraction_within,
+                100 * r1.involution_violation,
+                geodesic_distortion(r0.mesh, chain.ground_truth).mean,
+                geodesic_distortion(r0.mesh, r0.symmetric_map, chain.ground_truth).mean,
+                geodesic_distortion(r1.mesh, r1.symmetric_map, chain.ground_truth).mean);
     std::fflush(stdout);
   }
 }
@@ -479,14 +473,17 @@ TEST_CASE("TOSCA: shapes whose limbs are equal stay as symmetric as they were",
   // -> 0.0464), horse5's 0.0103 -> 0.0282. Now a pair is stretched only where the skeleton and
   // the surface agree on the longer side, each round's correction is bounded, and a correction
   // that does not halve the measured difference is undone (docs/symmetrize.md). Measured
-  // 2026-12-22: 0.0060, 0.0099, 0.0126.
+  // 2026-12-22: 0.0060, 0.0099, 0.0126 (those figures along edge paths, 20 landmarks). With
+  // `geodesic_distortion` (2026-12-24): michael0 0.0050 -> 0.0060, horse0 0.0078 -> 0.0080,
+  // horse5 0.0088 -> 0.0103.
   for (const char* shape : {"michael0", "horse0", "horse5"}) {
     INFO(shape);
     const ToscaChain chain(shape);
     const SymmetrizeResult r =
         symmetrize(chain.mesh, chain.backbone.skeleton, chain.backbone.path, chain.backbone.pairs);
-    const double before = intrinsic_asymmetry(chain.mesh, chain.ground_truth);
-    const double after = intrinsic_asymmetry(r.mesh, chain.ground_truth);
+    // The ground truth's distortion of geodesic distances, on 100 of its pairs.
+    const double before = geodesic_distortion(chain.mesh, chain.ground_truth).mean;
+    const double after = geodesic_distortion(r.mesh, chain.ground_truth).mean;
     WARN(shape << ": ground-truth asymmetry " << before << " -> " << after);
     CHECK(after <= 1.5 * before);
     // And nothing is pulled out of the shape's bounds.
