@@ -197,8 +197,8 @@ struct GeodesicDistortion {
 /// \brief How far a self-map is from preserving geodesic distances, on landmarks.
 ///
 /// An intrinsic symmetry is an isometry, so this measures a symmetric map against the surface
-/// itself, without a ground truth; and it measures a ground truth too. Landmarks are the
-/// first entries of `pairs`, evenly thinned to at most `max_landmarks`; cost: two full
+/// itself, without a ground truth; and it measures a ground truth too. The landmarks are the
+/// vertices a of `pairs`, the pairs evenly thinned to at most `max_landmarks`; cost: two full
 /// geodesic queries per landmark (one from a, one from f(a)).
 /// \param pairs (a, f(a)) pairs: a ground truth's, or `{a, sym[a]}` for a map `sym`
 /// \throw InvalidInput for an index outside the mesh or max_landmarks < 2.

@@ -473,7 +473,7 @@ TEST_CASE("TOSCA: shapes whose limbs are equal stay as symmetric as they were",
   // -> 0.0464), horse5's 0.0103 -> 0.0282. Now a pair is stretched only where the skeleton and
   // the surface agree on the longer side, each round's correction is bounded, and a correction
   // that does not halve the measured difference is undone (docs/symmetrize.md). Measured
-  // 2026-12-22: 0.0060, 0.0099, 0.0126 (those figures along edge paths, 20 landmarks). With
+  // 2026-12-22: 0.0060, 0.0099, 0.0126 (all figures so far along edge paths, 20 landmarks). With
   // `geodesic_distortion` (2026-12-24): michael0 0.0050 -> 0.0060, horse0 0.0078 -> 0.0080,
   // horse5 0.0088 -> 0.0103.
   for (const char* shape : {"michael0", "horse0", "horse5"}) {
